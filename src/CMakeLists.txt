@@ -18,14 +18,30 @@ skinaid_add_module(aid
           aid/feedback.cpp aid/audio.cpp aid/weight_set.cpp aid/controller.cpp aid/replay.cpp
   PUBLIC_DEPS skinaid::skin)
 
+# perception: depth camera models and images, PCL clouds and filters, the robot self-filter, the
+# occupancy grid and distance field, depth proximity, OctoMap .bt export. Below sim (DESIGN.md):
+# sim renders simulated depth frames (sim/depth_render.cpp) and runs this pipeline on them.
+# PCL and OctoMap stay private to the library's link; cloud.hpp and self_filter.hpp expose
+# pcl::PointCloud, so consumers of those headers find PCL themselves (tests/perception does).
+find_package(PCL 1.12 REQUIRED COMPONENTS common io filters)
+find_package(octomap REQUIRED)
+skinaid_add_module(perception
+  SOURCES perception/camera.cpp perception/depth_image.cpp perception/cloud.cpp
+          perception/self_filter.cpp perception/occupancy.cpp
+  PUBLIC_DEPS skinaid::skin
+  PRIVATE_DEPS ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES})
+target_include_directories(skinaid_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS}
+                                                             ${OCTOMAP_INCLUDE_DIRS})
+target_compile_definitions(skinaid_perception PRIVATE ${PCL_DEFINITIONS})
+
 # sim: scenes, geometry queries, sensor simulation, simulation loop. PCL is used only in
 # sim/cloud_io.cpp (PCD/PLY files); nanoflann (header-only) for point-cloud kd-trees.
 find_package(PCL 1.12 REQUIRED COMPONENTS common io)
 skinaid_add_module(sim
   SOURCES sim/scene.cpp sim/geometry.cpp sim/cloud_io.cpp sim/sensors.cpp sim/simulation.cpp
           sim/delay.cpp sim/statistics.cpp sim/operator.cpp sim/task.cpp sim/experiment.cpp
-          sim/experiment_report.cpp
-  PUBLIC_DEPS skinaid::aid
+          sim/experiment_report.cpp sim/depth_render.cpp
+  PUBLIC_DEPS skinaid::aid skinaid::perception
   PRIVATE_DEPS ${PCL_LIBRARIES})
 target_include_directories(skinaid_sim SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 find_package(nlohmann_json REQUIRED)
@@ -39,21 +55,6 @@ skinaid_add_module(arm
   SOURCES arm/simulated_arm.cpp arm/aided_robot.cpp arm/visp_eigen.cpp
   PUBLIC_DEPS skinaid::aid ${VISP_LIBRARIES})
 target_include_directories(skinaid_arm SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})
-
-# perception: depth camera models, depth rendering from sim scenes (robot included), PCL clouds
-# and filters, the robot self-filter, the occupancy grid and distance field, OctoMap .bt export.
-# PCL and OctoMap stay private to the library's link; cloud.hpp and self_filter.hpp expose
-# pcl::PointCloud, so consumers of those headers find PCL themselves (tests/perception does).
-find_package(PCL 1.12 REQUIRED COMPONENTS common io filters)
-find_package(octomap REQUIRED)
-skinaid_add_module(perception
-  SOURCES perception/camera.cpp perception/depth_render.cpp perception/cloud.cpp
-          perception/self_filter.cpp perception/occupancy.cpp
-  PUBLIC_DEPS skinaid::sim
-  PRIVATE_DEPS ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES})
-target_include_directories(skinaid_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS}
-                                                             ${OCTOMAP_INCLUDE_DIRS})
-target_compile_definitions(skinaid_perception PRIVATE ${PCL_DEFINITIONS})
 
 # hw: device drivers. Kinect v1 through the real libfreenect C API (headers in /usr/include on
 # Debian), plus a writer of fakenect recordings; libfreenect is private (kinect.hpp does not

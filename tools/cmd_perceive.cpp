@@ -19,10 +19,10 @@
 #include "skinaid/model/robot_config.hpp"
 #include "skinaid/model/urdf_loader.hpp"
 #include "skinaid/perception/cloud.hpp"
-#include "skinaid/perception/depth_render.hpp"
 #include "skinaid/perception/occupancy.hpp"
 #include "skinaid/perception/self_filter.hpp"
 #include "skinaid/sim/cloud_io.hpp"
+#include "skinaid/sim/depth_render.hpp"
 #include "skinaid/sim/geometry.hpp"
 #include "skinaid/sim/scene.hpp"
 
@@ -158,7 +158,7 @@ void add_perceive_command(CLI::App& app) {
     } else {
       mount.scene_camera = mount_text;
     }
-    const Eigen::Isometry3d wMc = perception::camera_pose(mount, scene, bMl);
+    const Eigen::Isometry3d wMc = sim::camera_pose(mount, scene, bMl);
     // Pipeline objects (set up once).
     perception::RobotGeometry robot(m);
     robot.update(d, scene.wMb);
@@ -170,7 +170,7 @@ void add_perceive_command(CLI::App& app) {
     op.resolution = a->resolution;
     perception::OccupancyGrid grid(box, op);
     perception::DistanceField field(grid);
-    perception::DepthRenderer renderer(cam, geo, a->seed, !a->no_noise);
+    sim::DepthRenderer renderer(cam, geo, a->seed, !a->no_noise);
     perception::Cloud organised, cropped, filtered;
     perception::CropBoxParams crop;
     crop.min = box.min().cast<float>();

@@ -168,22 +168,4 @@ DepthCameraModel load_camera_model(const std::string& path) {
   return c;
 }
 
-Eigen::Isometry3d camera_pose(const CameraMount& mount, const sim::Scene& scene,
-                              const Eigen::Isometry3d& bMl) {
-  const bool by_scene = !mount.scene_camera.empty();
-  const bool by_link = !mount.link.empty();
-  if (by_scene == by_link)
-    throw ConfigError(scene.loc, "camera mount: set exactly one of scene_camera and link (got " +
-                                     std::string(by_scene ? "both" : "neither") + ")");
-  if (by_link) return scene.wMb * bMl * mount.lMc;
-  auto it = scene.cameras.find(mount.scene_camera);
-  if (it == scene.cameras.end()) {
-    std::string known;
-    for (const auto& kv : scene.cameras) known += (known.empty() ? "" : ", ") + kv.first;
-    throw ConfigError(scene.loc, "scene '" + scene.name + "' has no camera '" + mount.scene_camera +
-                                     "' (defined: " + (known.empty() ? "none" : known) + ")");
-  }
-  return it->second;
-}
-
 }  // namespace skinaid::perception

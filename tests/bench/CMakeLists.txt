@@ -42,7 +42,7 @@ set_tests_properties(bench_sim_smoke PROPERTIES LABELS bench)
 # Occupancy map + distance field vs OctoMap's insertPointCloud, and the IR sensors' cone queries.
 find_package(PCL 1.12 REQUIRED COMPONENTS common filters)
 add_executable(bench_perception bench_perception.cpp)
-target_link_libraries(bench_perception PRIVATE skinaid::perception benchmark::benchmark
+target_link_libraries(bench_perception PRIVATE skinaid::sim benchmark::benchmark
                                                ${OCTOMAP_LIBRARIES} ${PCL_LIBRARIES})
 target_include_directories(bench_perception PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_include_directories(bench_perception SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})

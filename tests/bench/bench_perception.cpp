@@ -36,8 +36,8 @@
 #include "skinaid/model/robot_config.hpp"
 #include "skinaid/model/urdf_loader.hpp"
 #include "skinaid/perception/cloud.hpp"
-#include "skinaid/perception/depth_render.hpp"
 #include "skinaid/perception/occupancy.hpp"
+#include "skinaid/sim/depth_render.hpp"
 #include "skinaid/sim/geometry.hpp"
 #include "skinaid/sim/scene.hpp"
 #include "skinaid/skin/layout_io.hpp"
@@ -47,6 +47,7 @@ namespace {
 
 using namespace skinaid;
 using namespace skinaid::perception;
+using skinaid::sim::DepthRenderer;
 const std::string kCalib = SKINAID_CALIB_DIR;
 const std::string kScene = std::string(SKINAID_SOURCE_DIR) + "/scenes/fridge/scene.yaml";
 constexpr double kMaxRange = 4.0;  // [m], Kinect v1 far limit

@@ -17,7 +17,7 @@
 find_package(PCL 1.12 REQUIRED COMPONENTS common filters)
 
 add_executable(test_kinect_fakenect test_kinect_fakenect.cpp)
-target_link_libraries(test_kinect_fakenect PRIVATE skinaid::hw skinaid::perception ${PCL_LIBRARIES}
+target_link_libraries(test_kinect_fakenect PRIVATE skinaid::hw skinaid::sim ${PCL_LIBRARIES}
                       GTest::gtest GTest::gtest_main)
 target_include_directories(test_kinect_fakenect PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_include_directories(test_kinect_fakenect SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

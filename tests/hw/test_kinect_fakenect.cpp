@@ -29,7 +29,7 @@
 #include "skinaid/hw/kinect.hpp"
 #include "skinaid/perception/camera.hpp"
 #include "skinaid/perception/cloud.hpp"
-#include "skinaid/perception/depth_render.hpp"
+#include "skinaid/sim/depth_render.hpp"
 #include "skinaid/sim/geometry.hpp"
 #include "skinaid/sim/scene.hpp"
 
@@ -64,7 +64,7 @@ struct Simulation {
   sim::Scene scene;
   sim::SceneGeometry geometry;
   perception::DepthCameraModel camera;
-  perception::DepthRenderer renderer;
+  sim::DepthRenderer renderer;
   Eigen::Isometry3d wMc0;
 
   Simulation()

@@ -59,8 +59,8 @@ TEST(CameraModel, KinectV1FileMatchesTheDocumentedValues) {
   // Noise grows with the square of depth: about a centimetre at 2 m.
   EXPECT_NEAR(k.noise_sd(2.0), k.noise_a + 4.0 * k.noise_b, 1e-15);
   EXPECT_GT(k.noise_sd(4.0), 3.5 * k.noise_sd(2.0));
-  EXPECT_GT(k.invalid_probability(sim::NoiseClass::kBlack), 0.0);
-  EXPECT_EQ(k.invalid_probability(sim::NoiseClass::kMatte), 0.0);
+  EXPECT_GT(k.invalid_probability(1), 0.0);
+  EXPECT_EQ(k.invalid_probability(0), 0.0);
 }
 
 TEST(CameraModel, PmdNanoIsLowResolutionWideAndShortRange) {
@@ -103,8 +103,8 @@ TEST(CameraModel, GoodTestFileLoads) {
   const DepthCameraModel c = load_camera_model(write_file("perception_good_cam.yaml", kGood));
   EXPECT_EQ(c.name, "test-cam");
   EXPECT_EQ(c.intrinsics.width, 64);
-  EXPECT_DOUBLE_EQ(c.invalid_probability(sim::NoiseClass::kTransparent), 0.8);
-  EXPECT_DOUBLE_EQ(c.invalid_probability(sim::NoiseClass::kShiny), 0.4);
+  EXPECT_DOUBLE_EQ(c.invalid_probability(3), 0.8);
+  EXPECT_DOUBLE_EQ(c.invalid_probability(2), 0.4);
   EXPECT_DOUBLE_EQ(c.quantisation, 0.001);
 }
 
@@ -161,35 +161,4 @@ TEST(CameraModel, ValidateListsEveryProblem) {
   ok.noise_b = -1.0;
   ok.quantisation = std::nan("");
   EXPECT_EQ(ok.validate().size(), 2u) << ok.validate().to_string();
-}
-
-TEST(CameraMount, SceneCameraAndLinkMount) {
-  sim::Scene scene;
-  scene.name = "s";
-  scene.wMb = sim::pose_from_xyz_rpy({1.0, 2.0, 0.5}, {0.0, 0.0, 0.3});
-  const Eigen::Isometry3d wMc = sim::pose_from_xyz_rpy({-0.5, 0.1, 1.4}, {-1.9, 0.0, -1.8});
-  scene.cameras["behind_user"] = wMc;
-
-  CameraMount fixed;
-  fixed.scene_camera = "behind_user";
-  EXPECT_TRUE(camera_pose(fixed, scene).isApprox(wMc));
-
-  CameraMount hand;
-  hand.link = "tcp";
-  hand.lMc = sim::pose_from_xyz_rpy({0.0, 0.05, 0.02}, {0.0, 0.1, 0.0});
-  const Eigen::Isometry3d bMl = sim::pose_from_xyz_rpy({0.3, 0.0, 0.4}, {0.2, 0.0, 0.0});
-  EXPECT_TRUE(camera_pose(hand, scene, bMl).isApprox(scene.wMb * bMl * hand.lMc));
-
-  CameraMount missing;
-  missing.scene_camera = "nope";
-  try {
-    camera_pose(missing, scene);
-    FAIL() << "no ConfigError";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(messages(e).find("behind_user"), std::string::npos) << messages(e);
-  }
-  CameraMount both = hand;
-  both.scene_camera = "behind_user";
-  EXPECT_THROW(camera_pose(both, scene), ConfigError);
-  EXPECT_THROW(camera_pose(CameraMount{}, scene), ConfigError);
 }

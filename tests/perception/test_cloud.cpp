@@ -7,11 +7,13 @@
 #include <set>
 #include <tuple>
 
+#include "skinaid/sim/depth_render.hpp"
 #include "support/aid_fixtures.hpp"
 #include "support/perception_fixtures.hpp"
 
 using namespace skinaid;
 using namespace skinaid::perception;
+using skinaid::sim::DepthRenderer;
 using skinaid::testing::calib;
 using skinaid::testing::kinect;
 using skinaid::testing::looking_along_x;

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "skinaid/perception/cloud.hpp"
-#include "skinaid/perception/depth_render.hpp"
+#include "skinaid/sim/depth_render.hpp"
 #include "skinaid/sim/geometry.hpp"
 #include "support/aid_fixtures.hpp"
 #include "support/alloc_counter.hpp"
@@ -20,6 +20,7 @@
 
 using namespace skinaid;
 using namespace skinaid::perception;
+using skinaid::sim::DepthRenderer;
 using skinaid::testing::calib;
 using skinaid::testing::kinect;
 using skinaid::testing::looking_along_x;

@@ -12,7 +12,7 @@
 #include "skinaid/model/robot_config.hpp"
 #include "skinaid/model/urdf_loader.hpp"
 #include "skinaid/perception/cloud.hpp"
-#include "skinaid/perception/depth_render.hpp"
+#include "skinaid/sim/depth_render.hpp"
 #include "skinaid/sim/geometry.hpp"
 #include "skinaid/sim/scene.hpp"
 #include "support/aid_fixtures.hpp"
@@ -21,6 +21,7 @@
 
 using namespace skinaid;
 using namespace skinaid::perception;
+using skinaid::sim::DepthRenderer;
 using skinaid::testing::calib;
 using Kind = model::Geometry::Kind;
 

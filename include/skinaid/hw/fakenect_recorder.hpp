@@ -31,7 +31,7 @@
 #include <vector>
 
 #include "skinaid/hw/kinect.hpp"
-#include "skinaid/perception/depth_render.hpp"
+#include "skinaid/perception/depth_image.hpp"
 
 namespace skinaid::hw {
 

@@ -35,7 +35,7 @@
 #include <vector>
 
 #include "skinaid/core/status.hpp"
-#include "skinaid/perception/depth_render.hpp"
+#include "skinaid/perception/depth_image.hpp"
 
 namespace skinaid::hw {
 

@@ -3,7 +3,8 @@
 //! Depth camera models (issue 6): pinhole intrinsics, working range, depth quantisation, a
 //! quadratic noise model, frame rate and per-material invalid pixels; loaded from
 //! calib/cameras/*.yaml. Plus the camera mounting: a fixed camera of the scene or a camera
-//! carried by a robot link.
+//! carried by a robot link (its world pose in a simulated scene: sim::camera_pose,
+//! sim/depth_render.hpp).
 //!
 //! Frames: the optical frame `c` has x right, y down, z along the viewing direction (as the
 //! scene's `cameras` map, scene.hpp). Units: metres, pixels, hertz.
@@ -19,7 +20,6 @@
 #include <string>
 
 #include "skinaid/core/diagnostics.hpp"
-#include "skinaid/sim/scene.hpp"
 
 namespace skinaid::perception {
 
@@ -50,7 +50,7 @@ struct DepthCameraModel {
   double noise_b = 0.0;       //!< quadratic depth noise coefficient [1/m], >= 0
   double rate = 0.0;          //!< frame rate [Hz], > 0
   //! Probability [1] in [0, 1] that a pixel seeing a surface of that noise class is invalid,
-  //! indexed by sim::NoiseClass (matte, black, shiny, transparent).
+  //! indexed 0 matte, 1 black, 2 shiny, 3 transparent (the order of sim::NoiseClass).
   std::array<double, 4> invalid{{0.0, 0.0, 0.0, 0.0}};
   SourceLoc loc;  //!< the file it was loaded from (line 0 when built in code)
 
@@ -60,9 +60,10 @@ struct DepthCameraModel {
 
   //! Depth noise standard deviation at depth z [m]: noise_a + noise_b z^2.
   double noise_sd(double z) const noexcept { return noise_a + noise_b * z * z; }
-  //! Probability [1] of an invalid pixel on a surface of class `noise`.
-  double invalid_probability(sim::NoiseClass noise) const noexcept {
-    return invalid[static_cast<std::size_t>(noise)];
+  //! Probability [1] of an invalid pixel on a surface of noise class `noise_class` (index as
+  //! `invalid`; 0 for an index out of range).
+  double invalid_probability(std::size_t noise_class) const noexcept {
+    return noise_class < invalid.size() ? invalid[noise_class] : 0.0;
   }
   //! Horizontal and vertical field of view [rad] (pixel-edge to pixel-edge).
   double horizontal_fov() const noexcept;
@@ -87,7 +88,7 @@ struct DepthCameraModel {
 DepthCameraModel load_camera_model(const std::string& path);
 
 //! Where a camera sits. Exactly one of the two must be set:
-//!  - `scene_camera`: the name of a fixed camera of the scene (Scene::cameras, pose wMc), e.g.
+//!  - `scene_camera`: the name of a fixed camera of the scene (sim::Scene::cameras, pose wMc), e.g.
 //!    "behind_user" in scenes/fridge;
 //!  - `link`: the name of a robot link carrying the camera (hand-mounted), with `lMc` the optical
 //!    frame in that link's frame; the caller supplies the link pose bMl from forward kinematics.
@@ -96,12 +97,5 @@ struct CameraMount {
   std::string link;                                       //!< robot link name, or empty
   Eigen::Isometry3d lMc = Eigen::Isometry3d::Identity();  //!< camera in link frame [m]
 };
-
-//! World pose wMc of a mounted camera: scene.cameras[scene_camera], or scene.wMb * bMl * lMc for
-//! a link mount (bMl: the link pose in the robot base frame, ignored for scene cameras). Throws
-//! ConfigError when both or neither of scene_camera and link are set, or when the scene has no
-//! camera of that name (the message lists the scene's cameras).
-Eigen::Isometry3d camera_pose(const CameraMount& mount, const sim::Scene& scene,
-                              const Eigen::Isometry3d& bMl = Eigen::Isometry3d::Identity());
 
 }  // namespace skinaid::perception

@@ -14,7 +14,7 @@
 #include <pcl/point_types.h>
 
 #include "skinaid/perception/camera.hpp"
-#include "skinaid/perception/depth_render.hpp"
+#include "skinaid/perception/depth_image.hpp"
 
 namespace skinaid::perception {
 

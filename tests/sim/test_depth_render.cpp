@@ -1,5 +1,5 @@
 #define SKINAID_DEFINE_ALLOC_COUNTER
-#include "skinaid/perception/depth_render.hpp"
+#include "skinaid/sim/depth_render.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,6 +12,8 @@
 
 using namespace skinaid;
 using namespace skinaid::perception;
+using skinaid::sim::camera_pose;
+using skinaid::sim::DepthRenderer;
 using skinaid::testing::calib;
 using skinaid::testing::kinect;
 using skinaid::testing::looking_along_x;
@@ -157,13 +159,13 @@ TEST(DepthRender, MaterialsGiveTheConfiguredInvalidFractions) {
                             sim::NoiseClass::kShiny, sim::NoiseClass::kTransparent}) {
     const sim::SceneGeometry geo(wall_scene(1.5, c));
     DepthRenderer r(cam, geo, 3, true);
-    const double expected = cam.invalid_probability(c);
+    const double expected = cam.invalid_probability(static_cast<std::size_t>(c));
     // 307200 pixels: the binomial sd of the fraction is below 0.001.
     EXPECT_NEAR(invalid_fraction(r.render(looking_along_x())), expected, 0.01) << sim::to_string(c);
     r.set_noise(false);
     EXPECT_EQ(invalid_fraction(r.render(looking_along_x())), 0.0) << sim::to_string(c);
   }
-  EXPECT_GT(cam.invalid_probability(sim::NoiseClass::kTransparent), 0.5);
+  EXPECT_GT(cam.invalid_probability(static_cast<std::size_t>(sim::NoiseClass::kTransparent)), 0.5);
 }
 
 TEST(DepthRender, SameSeedGivesTheIdenticalImage) {
@@ -240,4 +242,35 @@ TEST(DepthRender, FridgeSceneFromBehindTheUser) {
   }
   // Some of the fridge's black and shiny objects drop pixels, so not everything is valid.
   EXPECT_LT(valid, 1.0);
+}
+
+TEST(CameraPose, SceneCameraAndLinkMount) {
+  sim::Scene scene;
+  scene.name = "s";
+  scene.wMb = sim::pose_from_xyz_rpy({1.0, 2.0, 0.5}, {0.0, 0.0, 0.3});
+  const Eigen::Isometry3d wMc = sim::pose_from_xyz_rpy({-0.5, 0.1, 1.4}, {-1.9, 0.0, -1.8});
+  scene.cameras["behind_user"] = wMc;
+
+  perception::CameraMount fixed;
+  fixed.scene_camera = "behind_user";
+  EXPECT_TRUE(camera_pose(fixed, scene).isApprox(wMc));
+
+  perception::CameraMount hand;
+  hand.link = "tcp";
+  hand.lMc = sim::pose_from_xyz_rpy({0.0, 0.05, 0.02}, {0.0, 0.1, 0.0});
+  const Eigen::Isometry3d bMl = sim::pose_from_xyz_rpy({0.3, 0.0, 0.4}, {0.2, 0.0, 0.0});
+  EXPECT_TRUE(camera_pose(hand, scene, bMl).isApprox(scene.wMb * bMl * hand.lMc));
+
+  perception::CameraMount missing;
+  missing.scene_camera = "nope";
+  try {
+    camera_pose(missing, scene);
+    FAIL() << "no ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(e.diagnostics().to_string().find("behind_user"), std::string::npos) << e.what();
+  }
+  perception::CameraMount both = hand;
+  both.scene_camera = "behind_user";
+  EXPECT_THROW(camera_pose(both, scene), ConfigError);
+  EXPECT_THROW(camera_pose(perception::CameraMount{}, scene), ConfigError);
 }

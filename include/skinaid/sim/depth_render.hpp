@@ -1,11 +1,10 @@
 #pragma once
 //! \file depth_render.hpp
-//! Simulated depth frames: one ray per pixel cast into a sim::SceneGeometry, then the camera's
-//! noise model, quantisation, range limits and per-material invalid pixels (camera.hpp).
-//!
-//! Image layout: row-major float depths [m], `data[v * width + u]` for column u, row v; NaN marks
-//! an invalid pixel (no return, out of range, dropped on a black, shiny or transparent surface).
-//! Depth is z in the camera frame, not the ray length.
+//! Simulated depth frames: one ray per pixel cast into a SceneGeometry, then the camera's
+//! noise model, quantisation, range limits and per-material invalid pixels
+//! (perception/camera.hpp). Images are perception::DepthImage (perception/depth_image.hpp), as
+//! the Kinect driver delivers them, so the same pipeline runs on both. Also: the pose of a
+//! mounted camera in a scene (camera_pose).
 //!
 //! Order of the per-pixel steps (fixed): ray cast (true depth z) -> material dropout (uniform
 //! draw, probability DepthCameraModel::invalid_probability of the object hit) -> noise
@@ -13,10 +12,10 @@
 //! dropout and noise steps are skipped (only geometry, quantisation and range remain).
 //!
 //! Self-rendering: render(wMc, robot) also casts each pixel's ray against the robot's posed
-//! collision primitives (RobotGeometry, self_filter.hpp; the caller update()s it first); a pixel
-//! whose ray hits the robot before the scene gets the robot's depth, with the robot treated as a
-//! matte surface (dropout probability of NoiseClass::kMatte). Without a robot the scene alone is
-//! rendered, exactly as before.
+//! collision primitives (perception::RobotGeometry, perception/self_filter.hpp; the caller
+//! update()s it first); a pixel whose ray hits the robot before the scene gets the robot's depth,
+//! with the robot treated as a matte surface (dropout probability of NoiseClass::kMatte). Without a
+//! robot the scene alone is rendered, exactly as before.
 
 #include <Eigen/Geometry>
 
@@ -25,32 +24,17 @@
 #include <vector>
 
 #include "skinaid/perception/camera.hpp"
+#include "skinaid/perception/depth_image.hpp"
 #include "skinaid/sim/geometry.hpp"
+#include "skinaid/sim/scene.hpp"
 
 namespace skinaid::perception {
+class RobotGeometry;  // perception/self_filter.hpp
+}  // namespace skinaid::perception
 
-class RobotGeometry;  // self_filter.hpp
+namespace skinaid::sim {
 
-//! A depth image: row-major depths [m], NaN = invalid.
-struct DepthImage {
-  int width = 0;            //!< [px]
-  int height = 0;           //!< [px]
-  std::vector<float> data;  //!< width * height depths [m], row-major, NaN = invalid
-
-  DepthImage() = default;
-  DepthImage(int w, int h);
-  //! Depth at column u, row v [m] (no bounds check).
-  float at(int u, int v) const noexcept {
-    return data[static_cast<std::size_t>(v) * static_cast<std::size_t>(width) +
-                static_cast<std::size_t>(u)];
-  }
-  float& at(int u, int v) noexcept {
-    return data[static_cast<std::size_t>(v) * static_cast<std::size_t>(width) +
-                static_cast<std::size_t>(u)];
-  }
-  //! Number of finite (valid) pixels.
-  std::size_t valid_count() const noexcept;
-};
+using perception::DepthImage;
 
 //! Renders depth frames of one scene with one camera model. Construction precomputes the pixel
 //! rays and the per-object dropout probabilities and allocates the image; render() allocates
@@ -59,7 +43,7 @@ struct DepthImage {
 class DepthRenderer {
  public:
   //! Throws ConfigError when camera.validate() reports problems.
-  DepthRenderer(const DepthCameraModel& camera, const sim::SceneGeometry& geometry,
+  DepthRenderer(const perception::DepthCameraModel& camera, const SceneGeometry& geometry,
                 std::uint64_t seed = 1, bool noise = true);
 
   //! Render the scene seen from camera pose wMc (optical frame in the world, see camera.hpp)
@@ -68,7 +52,8 @@ class DepthRenderer {
   //! Same, with the robot in view: pixels whose ray hits `robot` (posed primitives, world frame)
   //! before the scene see the robot (matte). robot == nullptr: identical to render(wMc). The
   //! robot is referenced for this call only.
-  const DepthImage& render(const Eigen::Isometry3d& wMc, const RobotGeometry* robot) noexcept;
+  const DepthImage& render(const Eigen::Isometry3d& wMc,
+                           const perception::RobotGeometry* robot) noexcept;
 
   //! Restart the random generator (dropouts and noise) from `seed`: the same seed, pose and
   //! scene give the identical image.
@@ -78,11 +63,11 @@ class DepthRenderer {
   bool noise() const noexcept { return noise_; }
 
   const DepthImage& image() const noexcept { return image_; }
-  const DepthCameraModel& camera() const noexcept { return camera_; }
+  const perception::DepthCameraModel& camera() const noexcept { return camera_; }
 
  private:
-  DepthCameraModel camera_;
-  const sim::SceneGeometry* geometry_;
+  perception::DepthCameraModel camera_;
+  const SceneGeometry* geometry_;
   std::vector<Eigen::Vector3d> rays_c_;  // unit ray per pixel, camera frame
   std::vector<double> dropout_;          // per scene object: invalid-pixel probability [1]
   DepthImage image_;
@@ -92,4 +77,11 @@ class DepthRenderer {
   bool noise_ = true;
 };
 
-}  // namespace skinaid::perception
+//! World pose wMc of a mounted camera (perception::CameraMount): scene.cameras[scene_camera], or
+//! scene.wMb * bMl * lMc for a link mount (bMl: the link pose in the robot base frame, ignored for
+//! scene cameras). Throws ConfigError when both or neither of scene_camera and link are set, or
+//! when the scene has no camera of that name (the message lists the scene's cameras).
+Eigen::Isometry3d camera_pose(const perception::CameraMount& mount, const Scene& scene,
+                              const Eigen::Isometry3d& bMl = Eigen::Isometry3d::Identity());
+
+}  // namespace skinaid::sim

@@ -1,25 +1,23 @@
-#include "skinaid/perception/depth_render.hpp"
+#include "skinaid/sim/depth_render.hpp"
 
 #include "skinaid/perception/self_filter.hpp"
 
 #include <cmath>
 #include <limits>
 
-namespace skinaid::perception {
+namespace skinaid::sim {
 
-DepthImage::DepthImage(int w, int h)
-    : width(w),
-      height(h),
-      data(static_cast<std::size_t>(w) * static_cast<std::size_t>(h),
-           std::numeric_limits<float>::quiet_NaN()) {}
+using perception::DepthCameraModel;
+using perception::Intrinsics;
+using perception::RobotGeometry;
 
-std::size_t DepthImage::valid_count() const noexcept {
-  std::size_t n = 0;
-  for (float z : data) n += std::isfinite(z) ? 1 : 0;
-  return n;
-}
+static_assert(static_cast<int>(NoiseClass::kMatte) == 0 &&
+                  static_cast<int>(NoiseClass::kBlack) == 1 &&
+                  static_cast<int>(NoiseClass::kShiny) == 2 &&
+                  static_cast<int>(NoiseClass::kTransparent) == 3,
+              "DepthCameraModel::invalid is indexed by NoiseClass");
 
-DepthRenderer::DepthRenderer(const DepthCameraModel& camera, const sim::SceneGeometry& geometry,
+DepthRenderer::DepthRenderer(const DepthCameraModel& camera, const SceneGeometry& geometry,
                              std::uint64_t seed, bool noise)
     : camera_(camera), geometry_(&geometry), rng_(seed), noise_(noise) {
   camera.validate().throw_if_any("invalid camera model '" + camera.name + "'");
@@ -32,10 +30,11 @@ DepthRenderer::DepthRenderer(const DepthCameraModel& camera, const sim::SceneGeo
               static_cast<std::size_t>(u)] = camera_.pixel_ray(u, v).normalized();
     }
   }
-  const sim::Scene& scene = geometry.scene();
+  const Scene& scene = geometry.scene();
   dropout_.resize(scene.objects.size());
   for (std::size_t i = 0; i < scene.objects.size(); ++i)
-    dropout_[i] = camera_.invalid_probability(scene.objects[i].material.noise);
+    dropout_[i] =
+        camera_.invalid_probability(static_cast<std::size_t>(scene.objects[i].material.noise));
 }
 
 void DepthRenderer::reseed(std::uint64_t seed) noexcept {
@@ -57,7 +56,8 @@ const DepthImage& DepthRenderer::render(const Eigen::Isometry3d& wMc,
   // Cast a little beyond max_range so that noise can bring a surface just behind it into range.
   const double z_cast = noise_ ? z_max + 4.0 * camera_.noise_sd(z_max) : z_max;
   const double step = camera_.quantisation;
-  const double robot_dropout = camera_.invalid_probability(sim::NoiseClass::kMatte);
+  const double robot_dropout =
+      camera_.invalid_probability(static_cast<std::size_t>(NoiseClass::kMatte));
   sim::RayHit hit;
   for (std::size_t i = 0; i < rays_c_.size(); ++i) {
     const Eigen::Vector3d& d_c = rays_c_[i];
@@ -90,4 +90,22 @@ const DepthImage& DepthRenderer::render(const Eigen::Isometry3d& wMc,
   return image_;
 }
 
-}  // namespace skinaid::perception
+Eigen::Isometry3d camera_pose(const perception::CameraMount& mount, const Scene& scene,
+                              const Eigen::Isometry3d& bMl) {
+  const bool by_scene = !mount.scene_camera.empty();
+  const bool by_link = !mount.link.empty();
+  if (by_scene == by_link)
+    throw ConfigError(scene.loc, "camera mount: set exactly one of scene_camera and link (got " +
+                                     std::string(by_scene ? "both" : "neither") + ")");
+  if (by_link) return scene.wMb * bMl * mount.lMc;
+  auto it = scene.cameras.find(mount.scene_camera);
+  if (it == scene.cameras.end()) {
+    std::string known;
+    for (const auto& kv : scene.cameras) known += (known.empty() ? "" : ", ") + kv.first;
+    throw ConfigError(scene.loc, "scene '" + scene.name + "' has no camera '" + mount.scene_camera +
+                                     "' (defined: " + (known.empty() ? "none" : known) + ")");
+  }
+  return it->second;
+}
+
+}  // namespace skinaid::sim
