@@ -27,7 +27,8 @@ find_package(PCL 1.12 REQUIRED COMPONENTS common io filters)
 find_package(octomap REQUIRED)
 skinaid_add_module(perception
   SOURCES perception/camera.cpp perception/depth_image.cpp perception/cloud.cpp
-          perception/self_filter.cpp perception/occupancy.cpp
+          perception/self_filter.cpp perception/occupancy.cpp perception/depth_mapper.cpp
+          perception/depth_proximity.cpp
   PUBLIC_DEPS skinaid::skin
   PRIVATE_DEPS ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES})
 target_include_directories(skinaid_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS}

@@ -1,5 +1,7 @@
 #include "skinaid/sim/sensors.hpp"
 
+#include "skinaid/perception/occupancy.hpp"
+
 #include "skinaid/core/yaml.hpp"
 #include "skinaid/skin/layout_io.hpp"
 
@@ -61,6 +63,8 @@ SkinSimulator::SkinSimulator(const model::Model& model, const skin::SkinLayout& 
       s.link = li;
       s.response = loaded.of_sensor[prox_.size()];
       s.p = p.position;
+      s.external = responses_[static_cast<std::size_t>(s.response)].signal_kind() ==
+                   skin::SignalKind::kDepthProximity;
       s.range = responses_[static_cast<std::size_t>(s.response)].max_distance() * 1.25;
       // Square grid over the full field of view, ray directions in the link frame.
       const Eigen::Vector3d d = p.direction.normalized();
@@ -204,7 +208,8 @@ void SkinSimulator::reset_events() noexcept {
 double SkinSimulator::measured_distance(const model::Data& data, std::size_t sensor,
                                         int* object) const noexcept {
   if (object) *object = -1;
-  if (sensor >= prox_.size() || !data.valid) return std::numeric_limits<double>::infinity();
+  if (sensor >= prox_.size() || !data.valid || prox_[sensor].external)
+    return std::numeric_limits<double>::infinity();
   const Prox& s = prox_[sensor];
   const Eigen::Isometry3d wMl = scene_.scene().wMb * data.bMl[static_cast<std::size_t>(s.link)];
   const Eigen::Vector3d o = wMl * s.p;
@@ -327,6 +332,10 @@ Status SkinSimulator::simulate_proximity(const model::Data& data,
   for (std::size_t j = 0; j < prox_.size(); ++j) {
     const Prox& s = prox_[j];
     const skin::ResponseModel& rm = responses_[static_cast<std::size_t>(s.response)];
+    if (s.external) {  // a depth input: filled by the depth pipeline, never ray-cast here
+      proximity[static_cast<Eigen::Index>(j)] = rm.far_signal();
+      continue;
+    }
     int object = -1;
     const double dist = cached_distance(data, j, &object);
     double signal = rm.signal(dist);  // +inf -> the no-object value
@@ -461,6 +470,26 @@ double SkinSimulator::clearance(const model::Data& data, double cutoff, int igno
       const Eigen::Vector3d p_w = wMl * contact_point(group_points_[static_cast<std::size_t>(k)]);
       for (int c = 0; c < n; ++c)
         best = std::min(best, scene_.object_signed_distance(cand[c], p_w));
+    }
+  }
+  return best;
+}
+
+double SkinSimulator::clearance(const model::Data& data, const perception::DistanceField& field,
+                                double cutoff) const noexcept {
+  if (!data.valid || !(cutoff >= 0.0)) return std::numeric_limits<double>::infinity();
+  const Eigen::Isometry3d& wMb = scene_.scene().wMb;
+  const double half_edge = field.half_voxel_diagonal() / std::sqrt(3.0);
+  double best = cutoff;
+  for (const Group& g : groups_) {
+    const Eigen::Isometry3d wMl = wMb * data.bMl[static_cast<std::size_t>(g.link)];
+    // The field is 1-Lipschitz up to the voxel lookup (one voxel diagonal): skip a group whose
+    // centre is far enough that none of its points can beat `best`.
+    const double at_centre = field.distance(wMl * g.center);
+    if (at_centre - g.radius - 2.0 * field.half_voxel_diagonal() - half_edge >= best) continue;
+    for (int k = g.first; k < g.first + g.count; ++k) {
+      const Eigen::Vector3d p_w = wMl * contact_point(group_points_[static_cast<std::size_t>(k)]);
+      best = std::min(best, field.distance(p_w) - half_edge);
     }
   }
   return best;

@@ -9,6 +9,9 @@
 #include "skinaid/core/clock.hpp"
 #include "skinaid/core/run_log_reader.hpp"
 #include "skinaid/model/kinematics.hpp"
+#include "skinaid/perception/depth_mapper.hpp"
+#include "skinaid/perception/depth_proximity.hpp"
+#include "skinaid/sim/depth_render.hpp"
 
 namespace skinaid::sim {
 
@@ -116,7 +119,102 @@ Simulation::Simulation(const Scene& scene, const model::Model& model,
   res_ = aid_->make_result();
   sensor_every_ = std::max<std::size_t>(
       1, static_cast<std::size_t>(std::llround(params_.control_rate / params_.sensor_rate)));
+  depth_prox_ = std::make_unique<perception::DepthProximity>(model, layout, sensors_dir);
   forward_kinematics(model_, data_, q_);
+}
+
+Simulation::~Simulation() = default;
+
+namespace {
+perception::MapperParams mapper_params(const DepthParams& p) {
+  perception::MapperParams m;
+  m.occupancy.resolution = p.resolution;
+  m.leaf = p.leaf;
+  m.padding = p.padding;
+  m.discretize = p.discretize;
+  return m;
+}
+}  // namespace
+
+Diagnostics DepthParams::validate() const {
+  Diagnostics d = camera.validate();
+  d.append(mapper_params(*this).validate());
+  const SourceLoc at{"depth", 0, 0};
+  if (!(std::isfinite(rate) && rate >= 0.0 && rate <= camera.rate))
+    d.add(at, "rate must be in [0, camera rate " + std::to_string(camera.rate) + "] Hz, got " +
+                  std::to_string(rate));
+  if (!(std::isfinite(box_margin) && box_margin >= 0.0))
+    d.add(at, "box_margin must be >= 0 m, got " + std::to_string(box_margin));
+  return d;
+}
+
+const char* to_string(DistanceSource source) noexcept {
+  return source == DistanceSource::kDepth ? "depth" : "geometry";
+}
+
+void Simulation::enable_depth(const DepthParams& params) {
+  params.validate().throw_if_any("invalid depth perception parameters");
+  const int link = params.mount.link.empty() ? -1 : model_.link_index(params.mount.link);
+  if (!params.mount.link.empty() && link < 0)
+    throw ConfigError(SourceLoc{"depth", 0, 0},
+                      "depth camera mount: the robot has no link '" + params.mount.link + "'");
+  const Eigen::Isometry3d bMl =
+      link >= 0 ? data_.bMl[static_cast<std::size_t>(link)] : Eigen::Isometry3d::Identity();
+  wMc_ = camera_pose(params.mount, scene_, bMl);  // throws for an unknown scene camera
+  Eigen::AlignedBox3d box = geometry_->scene_bounds();
+  box.extend(wMc_.translation());
+  box = Eigen::AlignedBox3d(box.min().array() - params.box_margin,
+                            box.max().array() + params.box_margin);
+  depth_ = params;
+  robot_pose_ = std::make_unique<perception::RobotGeometry>(model_);
+  renderer_ = std::make_unique<DepthRenderer>(params.camera, *geometry_, 1, params.noise);
+  mapper_ =
+      std::make_unique<perception::DepthMapper>(params.camera, model_, box, mapper_params(params));
+  depth_every_ =
+      params.rate > 0.0
+          ? std::max<std::size_t>(
+                1, static_cast<std::size_t>(std::llround(params_.control_rate / params.rate)))
+          : 0;
+  update_exclusion();
+}
+
+void Simulation::set_distance_ignore(int object) noexcept {
+  distance_ignore_ = object;
+  update_exclusion();
+}
+
+void Simulation::set_distance_source(DistanceSource source) {
+  if (source == DistanceSource::kDepth && !mapper_)
+    throw ConfigError(SourceLoc{"simulation", 0, 0},
+                      "distance source 'depth' needs the depth camera (enable_depth)");
+  distance_source_ = source;
+  update_exclusion();
+}
+
+void Simulation::update_exclusion() noexcept {
+  if (!mapper_) return;
+  Eigen::AlignedBox3d box;  // empty
+  if (distance_source_ == DistanceSource::kDepth && distance_ignore_ >= 0 &&
+      static_cast<std::size_t>(distance_ignore_) < scene_.objects.size()) {
+    box = geometry_->bounds(distance_ignore_);
+    const double pad = depth_.padding;
+    box = Eigen::AlignedBox3d(box.min().array() - pad, box.max().array() + pad);
+  }
+  mapper_->set_exclusion(box);
+}
+
+void Simulation::depth_frame() noexcept {
+  const int link = depth_.mount.link.empty() ? -1 : model_.link_index(depth_.mount.link);
+  const Eigen::Isometry3d bMl =
+      link >= 0 ? data_.bMl[static_cast<std::size_t>(link)] : Eigen::Isometry3d::Identity();
+  wMc_ = link >= 0 ? scene_.wMb * bMl * depth_.mount.lMc : wMc_;
+  robot_pose_->update(data_, scene_.wMb);
+  const perception::DepthImage& img = renderer_->render(wMc_, robot_pose_.get());
+  try {
+    mapper_->process(img, wMc_, data_, scene_.wMb);
+  } catch (...) {
+    // PCL filters allocate; on allocation failure the map keeps its previous state.
+  }
 }
 
 const char* to_string(AidMode mode) noexcept {
@@ -143,6 +241,12 @@ void Simulation::reset(const Eigen::VectorXd& q, std::uint64_t seed) {
   set_q(q);
   skin_->reset_events();
   skin_->reseed(seed);
+  if (mapper_) {
+    mapper_->clear();
+    renderer_->reseed(seed ^ 0x9e3779b97f4a7c15ULL);
+    depth_frame();
+    depth_prox_->update(data_, scene_.wMb, mapper_->field(), prox_);
+  }
   tick_ = 0;
   qdot_.setZero();
   taxels_.setZero();
@@ -157,7 +261,11 @@ Status Simulation::step(const model::Vector6& twist, const Eigen::Vector3d& styl
   const double dt = 1.0 / params_.control_rate;
   skin_->simulate_contacts(data_, taxels_, &contacts_);
   const bool sensor_tick = tick_ % sensor_every_ == 0;
-  if (sensor_tick) skin_->simulate_proximity(data_, prox_);
+  if (mapper_ && depth_every_ > 0 && tick_ > 0 && tick_ % depth_every_ == 0) depth_frame();
+  if (sensor_tick) {
+    skin_->simulate_proximity(data_, prox_);
+    if (mapper_) depth_prox_->update(data_, scene_.wMb, mapper_->field(), prox_);
+  }
   aid::AidInput in{q_, twist, taxels_, prox_};
   in.dt = dt;
   in.stylus_displacement = stylus;
@@ -172,7 +280,9 @@ Status Simulation::step(const model::Vector6& twist, const Eigen::Vector3d& styl
     case AidMode::kDistance: {
       if (sensor_tick) {
         // MoveIt Servo checks collisions at its own (lower) rate and holds the scale between.
-        clearance_ = skin_->clearance(data_, 2.0 * distance_threshold_, distance_ignore_);
+        clearance_ = distance_source_ == DistanceSource::kDepth
+                         ? skin_->clearance(data_, mapper_->field(), 2.0 * distance_threshold_)
+                         : skin_->clearance(data_, 2.0 * distance_threshold_, distance_ignore_);
         const double k = -std::log(0.001) / distance_threshold_;
         distance_scale_ = clearance_ < distance_threshold_
                               ? std::exp(k * (clearance_ - distance_threshold_))

@@ -247,4 +247,34 @@ Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> connectivity_mask(const Link
   return mask;
 }
 
+SkinLayout with_depth_inputs(const SkinLayout& layout, double fov_deg, const std::string& type) {
+  if (!(fov_deg > 0.0 && fov_deg < 180.0))
+    throw ConfigError(layout.loc,
+                      "depth inputs: fov_deg must be in (0, 180), got " + std::to_string(fov_deg));
+  if (type.empty()) throw ConfigError(layout.loc, "depth inputs: empty sensor type");
+  SkinLayout out = layout;
+  for (LinkSkin& link : out.links) {
+    std::vector<ProximitySensor> added;
+    auto add = [&](const std::string& id, const Eigen::Vector3d& p, const Eigen::Vector3d& d) {
+      const Eigen::Vector3d dir = d.normalized();
+      for (const ProximitySensor& a : added) {
+        if ((a.position - p).norm() < 1e-3 && (a.direction - dir).norm() < 1e-6) return;
+      }
+      ProximitySensor s;
+      s.id = id + "_depth";
+      s.type = type;
+      s.position = p;
+      s.direction = dir;
+      s.fov_deg = fov_deg;
+      s.rays = 1;
+      s.loc = link.loc;
+      added.push_back(s);
+    };
+    for (const ProximitySensor& p : link.proximity) add(p.id, p.position, p.direction);
+    for (const VirtualSensor& v : link.virtual_sensors) add(v.id, v.position, v.direction);
+    link.proximity.insert(link.proximity.end(), added.begin(), added.end());
+  }
+  return out;
+}
+
 }  // namespace skinaid::skin

@@ -132,6 +132,8 @@ const char* to_string(SignalKind kind) noexcept {
       return "photocurrent";
     case SignalKind::kCounts:
       return "counts";
+    case SignalKind::kDepthProximity:
+      return "depth_proximity";
   }
   return "unknown";
 }
@@ -143,6 +145,8 @@ bool parse_signal_kind(const std::string& text, SignalKind& out) noexcept {
     out = SignalKind::kPhotocurrent;
   } else if (text == "counts") {
     out = SignalKind::kCounts;
+  } else if (text == "depth_proximity") {
+    out = SignalKind::kDepthProximity;
   } else {
     return false;
   }
@@ -539,7 +543,8 @@ ResponseModel load_response_model(const std::string& path) {
     std::string kind;
     if (r.read(sig, "kind", "signal", kind) && !parse_signal_kind(kind, p.kind)) {
       r.error(sig["kind"], "signal",
-              "kind must be one of analog_voltage, photocurrent, counts; got '" + kind + "'");
+              "kind must be one of analog_voltage, photocurrent, counts, depth_proximity; got '" +
+                  kind + "'");
     }
     r.read(sig, "unit", "signal", p.unit);
   }

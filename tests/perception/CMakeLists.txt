@@ -17,3 +17,9 @@ skinaid_test(test_perception_occupancy SOURCES test_occupancy.cpp
 target_include_directories(test_perception_occupancy SYSTEM PRIVATE ${PCL_INCLUDE_DIRS}
                                                                     ${OCTOMAP_INCLUDE_DIRS})
 target_compile_definitions(test_perception_occupancy PRIVATE ${PCL_DEFINITIONS})
+
+# Depth mapper and depth proximity on simulated frames (renderer from skinaid::sim).
+skinaid_test(test_perception_depth_proximity SOURCES test_depth_proximity.cpp
+             LIBS skinaid::sim ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES})
+target_include_directories(test_perception_depth_proximity SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(test_perception_depth_proximity PRIVATE ${PCL_DEFINITIONS})

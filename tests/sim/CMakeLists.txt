@@ -9,3 +9,7 @@ skinaid_test(test_sim_task SOURCES test_task.cpp LIBS skinaid::sim)
 skinaid_test(test_sim_operator SOURCES test_operator.cpp LIBS skinaid::sim)
 skinaid_test(test_sim_experiment SOURCES test_experiment.cpp LIBS skinaid::sim)
 skinaid_test(test_sim_depth_render SOURCES test_depth_render.cpp LIBS skinaid::sim)
+# The depth-perception tests of the simulation include perception headers that expose PCL types.
+find_package(PCL 1.12 REQUIRED COMPONENTS common filters)
+target_include_directories(test_sim_simulation SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(test_sim_simulation PRIVATE ${PCL_DEFINITIONS})

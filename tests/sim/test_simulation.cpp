@@ -3,13 +3,17 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "skinaid/core/run_log_reader.hpp"
 #include "skinaid/model/kinematics.hpp"
 #include "skinaid/model/urdf_loader.hpp"
+#include "skinaid/perception/depth_mapper.hpp"
+#include "skinaid/perception/depth_proximity.hpp"
 #include "skinaid/skin/layout_io.hpp"
 #include "support/aid_fixtures.hpp"
 
@@ -159,4 +163,124 @@ TEST(Simulation, BadSetupIsRefused) {
   const std::string bad = temp("bad_script.csv");
   std::ofstream(bad) << "t [s],twist:vx [m/s]\n0,1\n";
   EXPECT_THROW(ScriptedCommands{bad}, ConfigError);
+}
+
+namespace {
+
+// An optical frame at `from` looking at `to` (x right, y down, z along the view).
+Eigen::Isometry3d look_at(const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d z = (to - from).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+  T.linear().col(0) = x;
+  T.linear().col(1) = z.cross(x);
+  T.linear().col(2) = z;
+  T.translation() = from;
+  return T;
+}
+
+}  // namespace
+
+TEST(Simulation, DepthInputsThatSawTheWallLearnFromTheCollision) {
+  Rig rig;
+  Scene scene = wall_scene();
+  scene.cameras["side"] = look_at({-0.4, -0.9, 1.4}, {0.2, 0.0, 0.8});
+  const skin::SkinLayout layout = skin::with_depth_inputs(rig.layout, 30.0);
+  // 44 inputs per gripper virtual sensor: the fused parameters keep the learning stable.
+  const aid::AidParams fused = aid::load_aid_params(calib("aid/fused-exp1.yaml"));
+  SimulationParams p = fast();
+  p.sensors.noise = false;
+  Simulation sim(scene, rig.model, rig.robot, layout, fused, calib("sensors"), p);
+  DepthParams dp;
+  dp.camera = perception::load_camera_model(calib("cameras/kinect-v1.yaml"));
+  dp.mount.scene_camera = "side";
+  dp.rate = 10.0;
+  dp.noise = false;
+  sim.enable_depth(dp);
+  ASSERT_TRUE(sim.depth_enabled());
+  const perception::DepthProximity& inputs = sim.depth_inputs();
+  ASSERT_GT(inputs.size(), 0u);
+  sim.aid().set_learning(true);
+  sim.aid().reset_weights();
+  sim.reset(Eigen::VectorXd::Zero(5), 3);
+  EXPECT_EQ(sim.depth_mapper()->stats().frames, 1u);  // the map from the start pose
+  EXPECT_GT(sim.depth_mapper()->grid().count(perception::VoxelState::kOccupied), 100u);
+  // Pitch forward until the arm touches the wall, keep pushing for 0.5 s (the aid stops the arm
+  // on contact; learning runs meanwhile).
+  model::Vector6 twist = model::Vector6::Zero();
+  twist[4] = 0.4;
+  Eigen::VectorXd at_contact;
+  std::set<std::string> touched;  // links in contact at the first contact
+  long contact_tick = -1, k = 0;
+  for (; k < 4000 && (contact_tick < 0 || k < contact_tick + 250); ++k) {
+    ASSERT_EQ(sim.step(twist, Eigen::Vector3d::Zero(), AidMode::kLearned), Status::kOk);
+    if (contact_tick < 0 && sim.contacts().count > 0) {
+      contact_tick = k;
+      at_contact = sim.proximity();
+      for (int c = 0; c < sim.contacts().count; ++c)
+        touched.insert(rig.model
+                           .links()[static_cast<std::size_t>(
+                               sim.contacts().contacts[static_cast<std::size_t>(c)].link)]
+                           .name);
+    }
+  }
+  ASSERT_GE(contact_tick, 0) << "the arm never reached the wall";
+  EXPECT_GT(sim.depth_mapper()->stats().frames, 1u);  // updated during the motion
+  // Per depth input: its reading at contact and its learned weights (column sum).
+  int saw = 0, learned = 0, blind = 0, saw_on_touched = 0;
+  std::size_t global = 0;
+  for (std::size_t l = 0; l < layout.links.size(); ++l) {
+    const aid::LinkNetwork& net = sim.aid().network(static_cast<int>(l));
+    for (int j = 0; j < net.m(); ++j, ++global) {
+      if (!inputs.is_depth_input(static_cast<int>(global))) continue;
+      double w = 0.0;
+      for (int kk = 0; kk < net.q(); ++kk) w += net.weight(kk, j);
+      const double seen = at_contact[static_cast<Eigen::Index>(global)];
+      if (seen > 0.3) {
+        ++saw;
+        learned += w > 0.0;
+        // On the link that touched the wall every input that saw it learns; on the others the
+        // collision teaches nothing (the networks are link-local).
+        if (touched.count(layout.links[l].link)) {
+          ++saw_on_touched;
+          EXPECT_GT(w, 0.0) << layout.links[l].proximity[static_cast<std::size_t>(j)].id;
+        } else {
+          EXPECT_EQ(w, 0.0) << layout.links[l].proximity[static_cast<std::size_t>(j)].id;
+        }
+      } else if (seen == 0.0) {
+        ++blind;
+        EXPECT_EQ(w, 0.0) << layout.links[l].proximity[static_cast<std::size_t>(j)].id
+                          << " saw nothing but learned";
+      }
+    }
+  }
+  EXPECT_GT(saw, 0) << "no depth input saw the wall at contact";
+  EXPECT_GT(learned, 0) << "no depth input that saw the wall learned from the collision";
+  EXPECT_GT(blind, 0);
+  EXPECT_GT(saw_on_touched, 0);
+  std::printf("depth inputs at contact: %d saw the wall, %d of them learned; %d saw nothing\n", saw,
+              learned, blind);
+}
+
+TEST(Simulation, DepthSetupErrorsAreRefused) {
+  Rig rig;
+  Simulation sim(wall_scene(), rig.model, rig.robot, rig.layout, rig.params, calib("sensors"),
+                 fast());
+  EXPECT_THROW(sim.set_distance_source(DistanceSource::kDepth), ConfigError);  // no camera yet
+  DepthParams dp;
+  dp.camera = perception::load_camera_model(calib("cameras/kinect-v1.yaml"));
+  dp.mount.scene_camera = "nowhere";
+  EXPECT_THROW(sim.enable_depth(dp), ConfigError);  // the scene has no such camera
+  dp.mount.scene_camera.clear();
+  dp.mount.link = "no_such_link";
+  EXPECT_THROW(sim.enable_depth(dp), ConfigError);
+  dp.mount.link = "link5";
+  dp.rate = 100.0;  // faster than the camera's 30 Hz
+  EXPECT_THROW(sim.enable_depth(dp), ConfigError);
+  dp.rate = 0.0;
+  sim.enable_depth(dp);  // a hand-mounted camera is fine
+  EXPECT_TRUE(sim.depth_enabled());
+  EXPECT_EQ(sim.depth_inputs().size(), 0u);  // the IR-only layout has no depth inputs
+  sim.set_distance_source(DistanceSource::kDepth);
+  EXPECT_EQ(sim.distance_source(), DistanceSource::kDepth);
 }

@@ -135,3 +135,37 @@ TEST(Layout, SurfaceDistanceAgainstRobot) {
                              "surface of link 'link2'"));
   EXPECT_THAT(all, HasSubstr("link 'nolink' is not on the robot's chain"));
 }
+
+TEST(Layout, DepthInputsOnePerDistinctSensorPoseAfterTheIrSensors) {
+  SkinLayout L;
+  L.name = "d";
+  LinkSkin ls;
+  ls.link = "l3";
+  ls.proximity.push_back(prox("p0", {0.0, 0.0, 0.1}, {1, 0, 0}));
+  ls.proximity.push_back(prox("p1", {0.0, 0.0, 0.2}, {0, 1, 0}));
+  ls.virtual_sensors.push_back(virt("v0", {0.0, 0.0, 0.1}, {1, 0, 0}));  // at p0: shared
+  ls.virtual_sensors.push_back(virt("v1", {0.0, 0.0, 0.3}, {0, 0, 1}));  // its own input
+  L.links.push_back(ls);
+  const SkinLayout D = with_depth_inputs(L, 30.0);
+  ASSERT_EQ(D.links.size(), 1u);
+  const auto& p = D.links[0].proximity;
+  ASSERT_EQ(p.size(), 5u);  // 2 IR + 3 depth (p0/v0, p1, v1)
+  EXPECT_EQ(p[0].id, "p0");
+  EXPECT_EQ(p[1].id, "p1");
+  EXPECT_EQ(p[2].id, "p0_depth");
+  EXPECT_EQ(p[3].id, "p1_depth");
+  EXPECT_EQ(p[4].id, "v1_depth");
+  for (std::size_t j = 2; j < 5; ++j) {
+    EXPECT_EQ(p[j].type, "depth");
+    EXPECT_DOUBLE_EQ(p[j].fov_deg, 30.0);
+    EXPECT_EQ(p[j].rays, 1);
+  }
+  EXPECT_TRUE(p[4].position.isApprox(Eigen::Vector3d(0, 0, 0.3)));
+  EXPECT_TRUE(p[4].direction.isApprox(Eigen::Vector3d::UnitZ()));
+  EXPECT_TRUE(D.validate().empty()) << D.validate().to_string();
+  // The input layout is unchanged; bad arguments are refused.
+  EXPECT_EQ(L.links[0].proximity.size(), 2u);
+  EXPECT_THROW(with_depth_inputs(L, 0.0), ConfigError);
+  EXPECT_THROW(with_depth_inputs(L, 180.0), ConfigError);
+  EXPECT_THROW(with_depth_inputs(L, 30.0, ""), ConfigError);
+}

@@ -591,7 +591,7 @@ TEST_F(LoaderErrors, BadValues) {
   EXPECT_TRUE(Contains(what, "(4 errors)"));
   EXPECT_TRUE(Contains(what, at(path, line_of(text, "kind:")) +
                                  "signal: kind must be one of analog_voltage, photocurrent, "
-                                 "counts; got 'voltage'"));
+                                 "counts, depth_proximity; got 'voltage'"));
   EXPECT_TRUE(Contains(what, at(path, line_of(text, "far: none")) +
                                  "saturation: far must be 'clamp' or a finite number, got 'none'"));
   EXPECT_TRUE(Contains(what, at(path, line_of(text, "[0.10, 1.3, a, b]")) +
@@ -651,3 +651,18 @@ TEST_F(LoaderErrors, ResponseModelForTypeChecksTheSensorName) {
 }
 
 }  // namespace
+
+TEST(DepthResponse, ShippedDepthInputModelIsLinearFromContactTo30cm) {
+  const ResponseModel m = response_model_for_type("depth", kSensorsDir);
+  EXPECT_EQ(m.signal_kind(), SignalKind::kDepthProximity);
+  EXPECT_STREQ(to_string(m.signal_kind()), "depth_proximity");
+  SignalKind k = SignalKind::kCounts;
+  EXPECT_TRUE(parse_signal_kind("depth_proximity", k));
+  EXPECT_EQ(k, SignalKind::kDepthProximity);
+  EXPECT_DOUBLE_EQ(m.signal(0.0), 1.0);  // contact: full input
+  EXPECT_NEAR(m.signal(0.15), 0.5, 1e-3);
+  EXPECT_NEAR(m.signal(0.24), 0.2, 1e-3);
+  EXPECT_DOUBLE_EQ(m.signal(std::numeric_limits<double>::infinity()), 0.0);  // nothing seen
+  EXPECT_DOUBLE_EQ(m.signal(0.5), 0.0);
+  EXPECT_TRUE(m.increases_when_closer());
+}

@@ -26,6 +26,10 @@
 #include "skinaid/skin/layout.hpp"
 #include "skinaid/skin/response.hpp"
 
+namespace skinaid::perception {
+class DistanceField;  // perception/occupancy.hpp
+}  // namespace skinaid::perception
+
 namespace skinaid::sim {
 
 struct NoiseClassParams {
@@ -99,6 +103,12 @@ class SkinSimulator {
   //! `ignore`: an object left out (e.g. the can to be grasped: an allowed collision, as in
   //! MoveIt's allowed-collision matrix), -1 for none.
   double clearance(const model::Data& data, double cutoff, int ignore = -1) const noexcept;
+  //! The same distance measured in a depth map instead of the scene: the smallest
+  //! field.distance() over every contact point minus half a voxel edge (the field measures to
+  //! voxel centres), capped at `cutoff` [m]; what a MoveIt-style checker on an octomap sees.
+  //! Unobserved space counts as free (DistanceField). Loop-safe, no allocation.
+  double clearance(const model::Data& data, const perception::DistanceField& field,
+                   double cutoff) const noexcept;
   std::size_t taxel_count() const noexcept { return taxels_.size(); }
   std::size_t proximity_count() const noexcept { return prox_.size(); }
   const SceneGeometry& scene() const noexcept { return scene_; }
@@ -116,8 +126,9 @@ class SkinSimulator {
     double range;                       // ray length [m]
     Eigen::Vector3d cone_center;        // bounding sphere of the ray grid's frustum, link frame
     double cone_radius;
-    Eigen::Vector3d axis;  // unit viewing direction, link frame
-    double half_diag;      // half-angle of the cone around the grid's corner rays [rad]
+    Eigen::Vector3d axis;   // unit viewing direction, link frame
+    double half_diag;       // half-angle of the cone around the grid's corner rays [rad]
+    bool external = false;  // a depth input (signal kind depth_proximity): not simulated here
   };
   struct Probe {
     int link;

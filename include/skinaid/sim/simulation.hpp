@@ -19,6 +19,7 @@
 
 #include "skinaid/aid/controller.hpp"
 #include "skinaid/core/run_log.hpp"
+#include "skinaid/perception/camera.hpp"
 #include "skinaid/sim/geometry.hpp"
 #include "skinaid/sim/scene.hpp"
 #include "skinaid/sim/sensors.hpp"
@@ -110,12 +111,49 @@ enum class AidMode {
 //! "off", "learned", "distance".
 const char* to_string(AidMode mode) noexcept;
 
+class DepthRenderer;  // depth_render.hpp
+}  // namespace skinaid::sim
+namespace skinaid::perception {
+class DepthMapper;     // perception/depth_mapper.hpp
+class DepthProximity;  // perception/depth_proximity.hpp
+class RobotGeometry;   // perception/self_filter.hpp
+}  // namespace skinaid::perception
+namespace skinaid::sim {
+
+//! Depth perception in the loop (issue 6): a simulated depth camera, the perception pipeline
+//! (perception/depth_mapper.hpp) and the depth inputs of the layout
+//! (perception/depth_proximity.hpp).
+struct DepthParams {
+  perception::DepthCameraModel camera;  //!< e.g. calib/cameras/kinect-v1.yaml
+  perception::CameraMount mount;        //!< a scene camera (behind_user) or a link mount
+  // The pipeline (perception::MapperParams).
+  double resolution = 0.02;  //!< map voxel edge [m], > 0
+  double leaf = 0.01;        //!< voxel-grid filter leaf [m], > 0
+  double padding = 0.02;     //!< self-filter padding [m], >= 0
+  bool discretize = false;   //!< one ray per endpoint voxel in the map update (faster)
+  //! Map updates during a trial [Hz], >= 0 and <= camera.rate; 0: one frame at reset() only
+  //! (a static scene seen once from the rest pose).
+  double rate = 0.0;
+  bool noise = true;        //!< camera noise and material dropouts
+  double box_margin = 0.1;  //!< the map covers the scene bounds and the camera, grown by this [m]
+  //! Every problem at once (camera and mapper included).
+  Diagnostics validate() const;
+};
+
+//! Where the `distance` baseline (AidMode::kDistance) gets the robot-scene distance from.
+enum class DistanceSource {
+  kGeometry,  //!< the exact scene geometry (an oracle: MoveIt with a perfect planning scene)
+  kDepth,     //!< the depth map's distance field (MoveIt with an octomap of the depth camera)
+};
+const char* to_string(DistanceSource source) noexcept;
+
 class Simulation {
  public:
   //! Builds the scene geometry, skin simulator and aid controller. Throws ConfigError.
   Simulation(const Scene& scene, const model::Model& model, const model::RobotConfig& robot,
              const skin::SkinLayout& layout, const aid::AidParams& aid_params,
              const std::string& sensors_dir, const SimulationParams& params);
+  ~Simulation();
 
   void set_q(const Eigen::VectorXd& q);
   const Eigen::VectorXd& q() const noexcept { return q_; }
@@ -159,7 +197,29 @@ class Simulation {
   void set_distance_threshold(double d0);
   //! kDistance: leave this scene object out of the distance (the target of a grasp, MoveIt's
   //! allowed-collision matrix entry for it); -1 for none. Contacts with it still count.
-  void set_distance_ignore(int object) noexcept { distance_ignore_ = object; }
+  void set_distance_ignore(int object) noexcept;
+  //! kDistance: take the distance from the scene geometry (default) or from the depth map
+  //! (needs enable_depth(); otherwise ConfigError). With kDepth the distance is the smallest
+  //! distance-field value over the skin's contact points (taxels and probes) minus half a voxel
+  //! edge, and the ignored object is cut out of the depth clouds (points inside its bounding box
+  //! grown by the self-filter padding are dropped before the map update), as MoveIt's octomap
+  //! updater drops points on attached or allowed objects.
+  void set_distance_source(DistanceSource source);
+  DistanceSource distance_source() const noexcept { return distance_source_; }
+
+  // --- Depth perception ----------------------------------------------------------------------
+  //! Turn on the depth camera and pipeline. Depth inputs of the layout (skin::with_depth_inputs)
+  //! are then filled at every sensor tick from the map; without this they read no input. The map
+  //! is cleared at reset() and built from one frame at the start pose, then updated at
+  //! params.rate (frames rendered with the robot in view, so the self-filter matters). Setup
+  //! only: throws ConfigError for invalid parameters or an unknown camera mount.
+  void enable_depth(const DepthParams& params);
+  bool depth_enabled() const noexcept { return mapper_ != nullptr; }
+  //! The pipeline (nullptr unless enabled) and the depth inputs of the layout.
+  const perception::DepthMapper* depth_mapper() const noexcept { return mapper_.get(); }
+  const perception::DepthProximity& depth_inputs() const noexcept { return *depth_prox_; }
+  //! Camera pose wMc of the last depth frame.
+  const Eigen::Isometry3d& depth_camera_pose() const noexcept { return wMc_; }
   double dt() const noexcept { return 1.0 / params_.control_rate; }
   const SimulationParams& params() const noexcept { return params_; }
 
@@ -180,6 +240,17 @@ class Simulation {
   std::size_t tick_ = 0, sensor_every_ = 1;
   double distance_threshold_ = 0.02, clearance_ = 0.0, distance_scale_ = 1.0;
   int distance_ignore_ = -1;
+  DistanceSource distance_source_ = DistanceSource::kGeometry;
+  // Depth perception (enable_depth).
+  std::unique_ptr<perception::DepthProximity> depth_prox_;
+  std::unique_ptr<DepthRenderer> renderer_;
+  std::unique_ptr<perception::DepthMapper> mapper_;
+  DepthParams depth_;
+  Eigen::Isometry3d wMc_ = Eigen::Isometry3d::Identity();
+  std::unique_ptr<perception::RobotGeometry> robot_pose_;  // the robot as the renderer sees it
+  std::size_t depth_every_ = 0;  // ticks between map updates, 0: at reset only
+  void depth_frame() noexcept;
+  void update_exclusion() noexcept;
 };
 
 }  // namespace skinaid::sim

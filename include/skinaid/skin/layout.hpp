@@ -122,4 +122,15 @@ std::vector<int> closest_virtual(const LinkSkin& link);
 Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> connectivity_mask(const LinkSkin& link,
                                                                       const Connectivity& rule);
 
+//! Depth inputs (paper section 6, issue 6): the layout with one extra proximity input per distinct
+//! (position, direction) among each link's proximity and virtual sensors (positions within 1 mm
+//! and directions within 1e-6 are the same), of type `type` (response model
+//! `<sensors>/<type>.yaml`, signal kind depth_proximity), full field of view `fov_deg` [deg] in
+//! (0, 180), rays 1. Ids are "<sensor id>_depth". They are appended after each link's IR
+//! sensors, so the IR inputs keep their indices within the link. The depth pipeline fills them
+//! (sim/simulation.hpp Simulation::enable_depth); the skin simulator leaves them at no input.
+//! Throws ConfigError for an invalid fov or an empty type.
+SkinLayout with_depth_inputs(const SkinLayout& layout, double fov_deg,
+                             const std::string& type = "depth");
+
 }  // namespace skinaid::skin

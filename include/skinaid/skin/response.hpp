@@ -42,8 +42,12 @@ enum class SignalKind {
   kAnalogVoltage,  //!< analog output voltage [V] (Sharp GP2D120)
   kPhotocurrent,   //!< photodiode current, absolute [A] or normalised [1] (Vishay TCND5000)
   kCounts,         //!< digital ADC counts [counts] (Silicon Labs Si1143 16-bit PS measurement)
+  //! Proximity [1] derived from a depth camera's distance field (perception/depth_proximity.hpp):
+  //! not a physical IR sensor. Sensors of this kind are depth inputs of the link networks; the
+  //! skin simulator does not ray-cast them, the depth pipeline fills them.
+  kDepthProximity,
 };
-//! "analog_voltage", "photocurrent", "counts".
+//! "analog_voltage", "photocurrent", "counts", "depth_proximity".
 const char* to_string(SignalKind kind) noexcept;
 //! Parse the names above; false (and `out` untouched) for anything else.
 bool parse_signal_kind(const std::string& text, SignalKind& out) noexcept;
@@ -179,6 +183,7 @@ class ResponseModel {
 //! sensor: GP2D120                      # type name
 //! description: free text               # optional
 //! signal: {kind: analog_voltage, unit: V}   # kind: analog_voltage | photocurrent | counts
+//!                                      #   | depth_proximity
 //! source: {document: ..., figure: ..., conditions: ..., url: ..., notes: ...}
 //!                                      # document required, the rest optional
 //! points:                              # [distance_m, signal] or [distance_m, signal, note]

@@ -1,0 +1,15 @@
+# Adaptive aid parameters for the experiment-1 skin WITH depth inputs (the experiment's 'fused'
+# condition, skin::with_depth_inputs: one depth input per distinct IR / virtual sensor pose, so up to
+# 44 proximity inputs per gripper virtual sensor instead of 22). Identical to paper-exp1.yaml except
+# eta, halved-ish from 0.01 to 0.006 to keep the stability condition eta * m_conn * p_max^2 < epsilon
+# (0.006 * 44 = 0.26 < 0.3; with 0.01 it would be 0.44). Everything else, and the reasoning for it,
+# as in paper-exp1.yaml. Produced by hand, 2026-12-14.
+description: "Experiment 1 with depth inputs (fused): normalised IR and depth inputs, global limiter, alpha_proj = 0"
+scenario: fridge
+learning: {enabled: true, gamma: 0.08, eta: 0.006, epsilon: 0.3, reference_dt: 0.02}
+inputs: {taxel_scale: 20.0, collision_threshold: 0.5, proximity: normalized, proximity_max: 1.0}
+ratio: {alpha: 0.0, beta: 100.0, epsilon_k: 0.01}
+limiter: {mode: global}
+feedback: {k_spring: 100.0, k_prox: [2.0, 2.0, 2.0], r_sat: 4.0, min_displacement: 0.0001}
+ttc: {enabled: false, tau_ref: 0.5}
+audio: {sample_rate: 16000, tone_hz: 1000, alternation_per_ratio: 2.0, max_alternation_hz: 20, r_on: 1.0, collision_hz: 200, collision_pulse_s: 0.15, amplitude: 0.5}

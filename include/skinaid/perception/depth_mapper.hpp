@@ -1,0 +1,90 @@
+#pragma once
+//! \file depth_mapper.hpp
+//! The depth pipeline after the camera, in its fixed order (issue 6):
+//!   depth image -> organised cloud (world frame) -> robot self-filter -> crop box -> exclusion
+//!   box (optional) -> voxel grid -> occupancy update with free-space clearing -> distance field.
+//! One DepthMapper serves any depth source: simulated frames (sim/depth_render.hpp), the Kinect
+//! driver and fakenect replays (hw/kinect.hpp). The robot self-filter runs on the organised cloud,
+//! so its removals are counted per pixel.
+//!
+//! Cost and allocation: construction allocates the grid, the field and the clouds; process() runs
+//! PCL filters, which allocate, so it belongs in the perception thread (camera rate, 30 Hz for a
+//! Kinect), never in the control step. The control step only reads field() (depth_proximity.hpp).
+
+#include <Eigen/Geometry>
+
+#include <cstddef>
+
+#include "skinaid/core/status.hpp"
+#include "skinaid/model/data.hpp"
+#include "skinaid/model/model.hpp"
+#include "skinaid/perception/camera.hpp"
+#include "skinaid/perception/cloud.hpp"
+#include "skinaid/perception/depth_image.hpp"
+#include "skinaid/perception/occupancy.hpp"
+#include "skinaid/perception/self_filter.hpp"
+
+namespace skinaid::perception {
+
+struct MapperParams {
+  OccupancyParams occupancy;                     //!< map resolution [m] and update probabilities
+  double leaf = 0.01;                            //!< voxel-grid filter leaf [m], > 0
+  double padding = SelfFilter::kDefaultPadding;  //!< self-filter padding [m], >= 0
+  bool discretize = false;  //!< one ray per endpoint voxel (OccupancyGrid::insert), faster
+  //! Every problem at once, each message naming the field.
+  Diagnostics validate() const;
+};
+
+//! What the last process() did.
+struct MapperStats {
+  std::size_t valid_pixels = 0;  //!< finite depths in the image
+  std::size_t self_removed = 0;  //!< points dropped by the self-filter
+  std::size_t excluded = 0;      //!< points dropped inside the exclusion box
+  std::size_t points = 0;        //!< points after crop and voxel grid (inserted)
+  std::size_t frames = 0;        //!< frames processed since construction / clear()
+};
+
+class DepthMapper {
+ public:
+  //! A map of the world box `box_w` [m] for images of `camera`, self-filtering the robot
+  //! `model`. Throws ConfigError for invalid parameters or camera.
+  DepthMapper(const DepthCameraModel& camera, const model::Model& model,
+              const Eigen::AlignedBox3d& box_w, const MapperParams& params = {});
+
+  //! Process one frame seen from camera pose wMc (world) while the robot, base at wMb, is at the
+  //! joint positions of `data` (forward kinematics done). kSizeMismatch when the image is not the
+  //! camera's size, kNotReady when data is not valid, kNonFinite for a non-finite pose; the map
+  //! is unchanged then.
+  Status process(const DepthImage& depth, const Eigen::Isometry3d& wMc, const model::Data& data,
+                 const Eigen::Isometry3d& wMb);
+
+  //! Forget the map (every voxel unknown, distances +inf).
+  void clear();
+  //! Drop the points inside this world box [m] before the map update (an object the map must not
+  //! contain, e.g. the one being grasped); an empty box (the default) drops nothing.
+  void set_exclusion(const Eigen::AlignedBox3d& box_w) noexcept { exclusion_ = box_w; }
+
+  const OccupancyGrid& grid() const noexcept { return grid_; }
+  const DistanceField& field() const noexcept { return field_; }
+  const RobotGeometry& robot() const noexcept { return robot_; }
+  const DepthCameraModel& camera() const noexcept { return camera_; }
+  const MapperStats& stats() const noexcept { return stats_; }
+  //! The last frame's world-frame organised cloud after the self-filter.
+  const Cloud& organised() const noexcept { return organised_; }
+  //! The last frame's points as inserted (cropped, voxel-filtered).
+  const Cloud& filtered() const noexcept { return filtered_; }
+
+ private:
+  DepthCameraModel camera_;
+  MapperParams params_;
+  RobotGeometry robot_;
+  SelfFilter self_;
+  OccupancyGrid grid_;
+  DistanceField field_;
+  CropBoxParams crop_;
+  Eigen::AlignedBox3d exclusion_;  // empty: none
+  Cloud organised_, cropped_, filtered_;
+  MapperStats stats_;
+};
+
+}  // namespace skinaid::perception

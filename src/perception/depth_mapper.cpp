@@ -1,0 +1,70 @@
+#include "skinaid/perception/depth_mapper.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace skinaid::perception {
+
+Diagnostics MapperParams::validate() const {
+  Diagnostics d = occupancy.validate();
+  const SourceLoc at{"depth mapper", 0, 0};
+  if (!(std::isfinite(leaf) && leaf > 0.0))
+    d.add(at, "leaf must be > 0 m, got " + std::to_string(leaf));
+  if (!(std::isfinite(padding) && padding >= 0.0))
+    d.add(at, "padding must be >= 0 m, got " + std::to_string(padding));
+  return d;
+}
+
+DepthMapper::DepthMapper(const DepthCameraModel& camera, const model::Model& model,
+                         const Eigen::AlignedBox3d& box_w, const MapperParams& params)
+    : camera_(camera),
+      params_(params),
+      robot_(model),
+      self_(params.padding),
+      grid_(box_w, params.occupancy),
+      field_(grid_) {
+  camera.validate().throw_if_any("invalid camera model '" + camera.name + "'");
+  params.validate().throw_if_any("invalid depth mapper parameters");
+  crop_.min = box_w.min().cast<float>();
+  crop_.max = box_w.max().cast<float>();
+}
+
+Status DepthMapper::process(const DepthImage& depth, const Eigen::Isometry3d& wMc,
+                            const model::Data& data, const Eigen::Isometry3d& wMb) {
+  if (depth.width != camera_.intrinsics.width || depth.height != camera_.intrinsics.height ||
+      depth.data.size() !=
+          static_cast<std::size_t>(depth.width) * static_cast<std::size_t>(depth.height))
+    return Status::kSizeMismatch;
+  if (!data.valid) return Status::kNotReady;
+  if (!wMc.matrix().allFinite() || !wMb.matrix().allFinite()) return Status::kNonFinite;
+  if (!robot_.update(data, wMb)) return Status::kNotReady;
+  stats_.valid_pixels = depth_to_cloud(camera_, depth, wMc, organised_);
+  stats_.self_removed = self_.filter(robot_, organised_);
+  crop_box(organised_, crop_, cropped_);
+  stats_.excluded = 0;
+  if (!exclusion_.isEmpty()) {
+    std::size_t kept = 0;
+    for (const pcl::PointXYZ& p : cropped_.points) {
+      if (exclusion_.contains(Eigen::Vector3d(p.x, p.y, p.z))) continue;
+      cropped_.points[kept++] = p;
+    }
+    stats_.excluded = cropped_.size() - kept;
+    cropped_.points.resize(kept);
+    cropped_.width = static_cast<std::uint32_t>(kept);
+    cropped_.height = 1;
+  }
+  voxel_grid(cropped_, static_cast<float>(params_.leaf), filtered_);
+  grid_.insert(filtered_, wMc.translation(), camera_.max_range, params_.discretize);
+  field_.update(grid_);
+  stats_.points = filtered_.size();
+  ++stats_.frames;
+  return Status::kOk;
+}
+
+void DepthMapper::clear() {
+  grid_.clear();
+  field_.update(grid_);
+  stats_ = MapperStats{};
+}
+
+}  // namespace skinaid::perception

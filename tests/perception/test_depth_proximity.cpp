@@ -1,0 +1,176 @@
+// Depth proximity (perception/depth_proximity.hpp) on the depth mapper's map
+// (perception/depth_mapper.hpp) of simulated Kinect frames of the fridge: the depth inputs of the
+// experiment-1 skin read the distance to the surfaces in their cones.
+#include "skinaid/perception/depth_proximity.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "skinaid/model/kinematics.hpp"
+#include "skinaid/model/robot_config.hpp"
+#include "skinaid/model/urdf_loader.hpp"
+#include "skinaid/perception/depth_mapper.hpp"
+#include "skinaid/sim/depth_render.hpp"
+#include "skinaid/sim/scene.hpp"
+#include "skinaid/skin/layout_io.hpp"
+#include "support/aid_fixtures.hpp"
+#include "support/perception_fixtures.hpp"
+
+using namespace skinaid;
+using namespace skinaid::perception;
+using skinaid::testing::calib;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct FridgeRig {
+  sim::Scene scene = sim::load_scene(std::string(SKINAID_SOURCE_DIR) + "/scenes/fridge/scene.yaml");
+  sim::SceneGeometry geo{scene};
+  model::RobotConfig config = model::robot_config_from(calib("robots/asibot5.yaml"));
+  model::Model model = model::load_urdf_file(config.urdf, config.chain);
+  model::Data data{model};
+  skin::SkinLayout layout =
+      skin::with_depth_inputs(skin::load_layout(calib("skins/asibot5-exp1.yaml")), 30.0);
+  DepthCameraModel cam = skinaid::testing::kinect();
+  Eigen::Isometry3d wMc = scene.cameras.at("behind_user");
+
+  Eigen::AlignedBox3d box() const {
+    Eigen::AlignedBox3d b = geo.scene_bounds();
+    b.extend(wMc.translation());
+    return Eigen::AlignedBox3d(b.min().array() - 0.1, b.max().array() + 0.1);
+  }
+};
+
+// The true distance from o to the scene inside the cone (axis d, half angle h, length range):
+// the smallest hit over a dense grid of rays (the nearest surface point in a cone lies on a ray
+// from its apex inside it). +inf when nothing is within range.
+double cone_truth(const sim::SceneGeometry& geo, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                  double h, double range, Eigen::Vector3d* at) {
+  const Eigen::Vector3d a =
+      std::abs(d.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d u = d.cross(a).normalized(), v = d.cross(u);
+  double best = std::numeric_limits<double>::infinity();
+  const int n = 24;
+  for (int i = 0; i <= n; ++i) {  // polar rings
+    const double th = h * i / n;
+    const int m = i == 0 ? 1 : 6 * i;
+    for (int k = 0; k < m; ++k) {
+      const double ph = 2.0 * kPi * k / m;
+      const Eigen::Vector3d r =
+          (std::cos(th) * d + std::sin(th) * (std::cos(ph) * u + std::sin(ph) * v)).normalized();
+      sim::RayHit hit;
+      if (geo.raycast(o, r, range, hit) && hit.distance < best) {
+        best = hit.distance;
+        if (at) *at = hit.point;
+      }
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+TEST(DepthProximity, InputsFacingSeenSurfacesReadTheirDistanceWithinAVoxel) {
+  FridgeRig rig;
+  DepthProximity dp(rig.model, rig.layout, calib("sensors"));
+  ASSERT_GT(dp.size(), 60u);  // 68 IR sensors and their virtual sensors, shared poses merged
+  DepthCameraModel cam = rig.cam;
+  cam.quantisation = 0.0;
+  MapperParams mp;
+  DepthMapper mapper(cam, rig.model, rig.box(), mp);
+  sim::DepthRenderer renderer(cam, rig.geo, 1, /*noise=*/false);
+  RobotGeometry posed(rig.model);
+  const double res = mp.occupancy.resolution, diag = std::sqrt(3.0) * res;
+  Eigen::VectorXd prox = Eigen::VectorXd::Constant(dp.proximity_size(), -1.0);
+  int compared = 0, near_compared = 0;
+  // The rest pose and two poses reaching towards the shelves.
+  for (const Eigen::VectorXd& q : {(Eigen::VectorXd(5) << 0, -0.84, 2.5, -0.09, 0).finished(),
+                                   (Eigen::VectorXd(5) << 0.1, -0.2, 1.6, -0.3, 0).finished(),
+                                   (Eigen::VectorXd(5) << -0.2, 0.2, 1.2, -0.2, 0.3).finished()}) {
+    ASSERT_EQ(model::forward_kinematics(rig.model, rig.data, q), Status::kOk);
+    ASSERT_TRUE(posed.update(rig.data, rig.scene.wMb));
+    mapper.clear();
+    ASSERT_EQ(mapper.process(renderer.render(rig.wMc, &posed), rig.wMc, rig.data, rig.scene.wMb),
+              Status::kOk);
+    EXPECT_GT(mapper.stats().self_removed, 0u);  // the arm is in view and filtered out
+    ASSERT_EQ(dp.update(rig.data, rig.scene.wMb, mapper.field(), prox), Status::kOk);
+    const skin::ResponseModel depth_model =
+        skin::response_model_for_type("depth", calib("sensors"));
+    std::size_t i = 0;
+    for (const auto& l : rig.layout.links) {
+      const int li = rig.model.link_index(l.link);
+      const Eigen::Isometry3d wMl = rig.scene.wMb * rig.data.bMl[static_cast<std::size_t>(li)];
+      for (const auto& s : l.proximity) {
+        if (s.type != "depth") continue;
+        ASSERT_LT(i, dp.size());
+        const double measured = dp.distance(i);
+        EXPECT_DOUBLE_EQ(prox[dp.index(i)], depth_model.signal(measured));
+        Eigen::Vector3d at;
+        const double truth = cone_truth(rig.geo, wMl * s.position, wMl.linear() * s.direction,
+                                        0.5 * s.fov_deg * kPi / 180.0, 0.30, &at);
+        // Compare where the camera saw the surface point the input should find (voxel of the
+        // point just inside the surface occupied); elsewhere the map rightly does not know.
+        const Eigen::Vector3d inside = at + 0.25 * res * (at - wMl * s.position).normalized();
+        if (std::isfinite(truth) && mapper.grid().state_at(inside) == VoxelState::kOccupied) {
+          // Upper bound: the map holds a voxel at the true point. Lower bound: the input counts
+          // voxel centres within half a diagonal of its cone (DistanceField::nearest_in_cone), so
+          // it may find a surface up to a diagonal outside it: the truth of the cone widened by
+          // that much at the measured distance.
+          EXPECT_LE(measured, truth + diag) << s.id << " at q " << q.transpose();
+          const double widen = std::asin(std::min(1.0, diag / std::max(measured, diag)));
+          const double lower = cone_truth(
+              rig.geo, wMl * s.position, wMl.linear() * s.direction,
+              std::min(0.5 * s.fov_deg * kPi / 180.0 + widen, 0.49 * kPi), 0.30, nullptr);
+          EXPECT_GE(measured, lower - diag) << s.id << " at q " << q.transpose();
+          EXPECT_NEAR(measured, truth, 0.05) << s.id << " at q " << q.transpose();
+          ++compared;
+          near_compared += truth < 0.15;
+        }
+        ++i;
+      }
+    }
+    EXPECT_EQ(i, dp.size());
+    for (int j = 0; j < dp.proximity_size(); ++j) {
+      if (!dp.is_depth_input(j)) EXPECT_EQ(prox[j], -1.0) << "IR entry " << j << " was written";
+    }
+  }
+  EXPECT_GE(compared, 20);
+  EXPECT_GE(near_compared, 5);
+}
+
+TEST(DepthProximity, NothingObservedMeansNoInputAndBadCallsAreRefused) {
+  FridgeRig rig;
+  DepthProximity dp(rig.model, rig.layout, calib("sensors"));
+  DepthMapper mapper(rig.cam, rig.model, rig.box());
+  ASSERT_EQ(model::forward_kinematics(rig.model, rig.data, Eigen::VectorXd::Zero(5)), Status::kOk);
+  Eigen::VectorXd prox = Eigen::VectorXd::Constant(dp.proximity_size(), 0.5);
+  // An empty map: unknown space is not an obstacle, every depth input reads "nothing".
+  ASSERT_EQ(dp.update(rig.data, rig.scene.wMb, mapper.field(), prox), Status::kOk);
+  for (std::size_t i = 0; i < dp.size(); ++i) {
+    EXPECT_TRUE(std::isinf(dp.distance(i)));
+    EXPECT_EQ(prox[dp.index(i)], 0.0);
+  }
+  Eigen::VectorXd wrong(3);
+  EXPECT_EQ(dp.update(rig.data, rig.scene.wMb, mapper.field(), wrong), Status::kSizeMismatch);
+  model::Data invalid(rig.model);
+  EXPECT_EQ(dp.update(invalid, rig.scene.wMb, mapper.field(), prox), Status::kNotReady);
+  // The mapper refuses images of the wrong size and non-finite poses, leaving the map as it was.
+  EXPECT_EQ(mapper.process(DepthImage(4, 3), rig.wMc, rig.data, rig.scene.wMb),
+            Status::kSizeMismatch);
+  Eigen::Isometry3d bad = rig.wMc;
+  bad.translation().x() = std::nan("");
+  EXPECT_EQ(mapper.process(DepthImage(rig.cam.intrinsics.width, rig.cam.intrinsics.height), bad,
+                           rig.data, rig.scene.wMb),
+            Status::kNonFinite);
+  EXPECT_EQ(mapper.stats().frames, 0u);
+  // A layout without depth inputs has none.
+  const DepthProximity none(rig.model, skin::load_layout(calib("skins/asibot5-exp1.yaml")),
+                            calib("sensors"));
+  EXPECT_EQ(none.size(), 0u);
+  MapperParams bad_params;
+  bad_params.leaf = 0.0;
+  EXPECT_THROW(DepthMapper(rig.cam, rig.model, rig.box(), bad_params), ConfigError);
+}
