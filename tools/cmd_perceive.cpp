@@ -1,7 +1,7 @@
-// skinaid perceive: the depth pipeline on simulated frames (or a fakenect recording): depth
-// image -> organised cloud -> crop box -> voxel grid -> robot self-filter -> occupancy map ->
-// distance field; writes the cloud (PCD), the map (OctoMap .bt) and PNGs of the depth image
-// and of a horizontal map slice.
+// skinaid perceive: the depth pipeline (perception::DepthMapper) on simulated frames (or a
+// fakenect recording): depth image -> organised cloud -> robot self-filter -> crop box -> voxel
+// grid -> occupancy map -> distance field; writes the cloud (PCD), the map (OctoMap .bt) and PNGs
+// of the depth image and of a horizontal map slice.
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <opencv2/imgcodecs.hpp>
@@ -19,6 +19,7 @@
 #include "skinaid/model/robot_config.hpp"
 #include "skinaid/model/urdf_loader.hpp"
 #include "skinaid/perception/cloud.hpp"
+#include "skinaid/perception/depth_mapper.hpp"
 #include "skinaid/perception/occupancy.hpp"
 #include "skinaid/perception/self_filter.hpp"
 #include "skinaid/sim/cloud_io.hpp"
@@ -81,6 +82,7 @@ void add_perceive_command(CLI::App& app) {
     double resolution = 0.02, padding = 0.02, leaf = 0.01, slice_z = NAN, max_range = 0.0;
     std::uint64_t seed = 1;
     bool no_noise = false;
+    bool discretize = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -105,6 +107,8 @@ void add_perceive_command(CLI::App& app) {
   cmd->add_option("--slice-z", a->slice_z, "height of the PNG map slice [m] (default: camera)");
   cmd->add_option("--seed", a->seed, "noise seed");
   cmd->add_flag("--no-noise", a->no_noise, "noise-free frames");
+  cmd->add_flag("--discretize", a->discretize,
+                "one ray per endpoint voxel in the map update (faster; OctoMap's discretize)");
   cmd->add_option("--fakenect", a->fakenect,
                   "replay this fakenect recording through libfreenect instead of simulating "
                   "(run with LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/fakenect)")
@@ -159,22 +163,19 @@ void add_perceive_command(CLI::App& app) {
       mount.scene_camera = mount_text;
     }
     const Eigen::Isometry3d wMc = sim::camera_pose(mount, scene, bMl);
-    // Pipeline objects (set up once).
-    perception::RobotGeometry robot(m);
-    robot.update(d, scene.wMb);
-    const perception::SelfFilter self(a->padding);
+    // The pipeline (perception/depth_mapper.hpp), over the scene and the camera.
     Eigen::AlignedBox3d box = geo.scene_bounds();
     box.extend(wMc.translation());
     box = Eigen::AlignedBox3d(box.min().array() - 0.1, box.max().array() + 0.1);
-    perception::OccupancyParams op;
-    op.resolution = a->resolution;
-    perception::OccupancyGrid grid(box, op);
-    perception::DistanceField field(grid);
+    perception::MapperParams mp;
+    mp.occupancy.resolution = a->resolution;
+    mp.leaf = a->leaf;
+    mp.padding = a->padding;
+    mp.discretize = a->discretize;
+    perception::DepthMapper mapper(cam, m, box, mp);
+    perception::RobotGeometry robot(m);
+    robot.update(d, scene.wMb);
     sim::DepthRenderer renderer(cam, geo, a->seed, !a->no_noise);
-    perception::Cloud organised, cropped, filtered;
-    perception::CropBoxParams crop;
-    crop.min = box.min().cast<float>();
-    crop.max = box.max().cast<float>();
     make_directories(a->out);
     std::unique_ptr<hw::KinectDriver> kinect;
     if (!a->fakenect.empty()) {
@@ -186,7 +187,7 @@ void add_perceive_command(CLI::App& app) {
                                  "LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/fakenect");
     }
     perception::DepthImage depth;
-    std::size_t points = 0, removed = 0, frames = 0;
+    std::size_t frames = 0;
     double t_pipeline = 0.0;
     for (int f = 0; kinect ? true : f < a->frames; ++f) {
       if (kinect) {
@@ -200,23 +201,17 @@ void add_perceive_command(CLI::App& app) {
         depth = renderer.render(wMc, &robot);
       }
       MonotonicClock clock;
-      perception::depth_to_cloud(cam, depth, wMc, organised);
-      self.filter(robot, organised);  // on the organised cloud: removals counted per pixel
-      perception::crop_box(organised, crop, cropped);
-      perception::voxel_grid(cropped, static_cast<float>(a->leaf), filtered);
-      grid.insert(filtered, wMc.translation(), cam.max_range);
-      field.update(grid);
+      if (mapper.process(depth, wMc, d, scene.wMb) != Status::kOk)
+        throw std::runtime_error("depth frame " + std::to_string(frames + 1) +
+                                 " does not fit the camera model " + cam.name);
       t_pipeline += clock.now();
-      points = filtered.size();
       ++frames;
     }
     if (frames == 0) throw std::runtime_error("no depth frame to process");
-    // Removed by the self-filter in the last frame, for the summary.
-    perception::Cloud last;
-    perception::depth_to_cloud(cam, depth, wMc, last);
-    removed = self.filter(robot, last);
+    const perception::OccupancyGrid& grid = mapper.grid();
+    const std::size_t removed = mapper.stats().self_removed, points = mapper.stats().points;
     std::vector<Eigen::Vector3f> pts;
-    for (const auto& p : filtered.points) pts.emplace_back(p.x, p.y, p.z);
+    for (const auto& p : mapper.filtered().points) pts.emplace_back(p.x, p.y, p.z);
     sim::save_cloud(a->out + "/cloud.pcd", pts);
     const std::size_t bt = perception::write_bt(grid, a->out + "/map.bt");
     write_depth_png(depth, cam.max_range, a->out + "/depth.png");

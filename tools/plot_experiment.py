@@ -34,7 +34,7 @@ from matplotlib.patches import Patch  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 PROG = "plot_experiment"
-AIDED = ("learned", "pretrained")  # conditions whose trials show the learned aid (Fig. 14)
+AIDED = ("learned", "pretrained", "fused")  # conditions whose trials show the learned aid (Fig. 14)
 PALETTE = {"none": "0.85", "learned": "#4daf4a", "distance": "#377eb8",
            "pretrained": "#ff7f00", "fused": "#984ea3", "servo": "#a65628"}
 EXTRA_COLORS = ["#e41a1c", "#f781bf", "#66c2a5", "#ffd92f", "#8da0cb"]

@@ -15,7 +15,7 @@ aid: ../aid/paper-exp1.yaml
 sensors: ../sensors
 population: ../operators/population.yaml
 operators: 9
-conditions: [none, learned, distance, pretrained]
+conditions: [none, learned, distance, pretrained, fused]
 reference: none
 tasks: [1, 2, 3, 4, 5]
 training_tasks: [1, 2, 3, 4, 5]
@@ -26,7 +26,13 @@ pretrain_trials: 30
 delay: {mean: 0.300, sd: 0.030, cutoff: 0.1, command_share: 1.0}
 trial: {timeout: 90, control_rate: 125, sensor_rate: 50, log_rate: 50, sensor_noise: true,
        rest_q: [0, -0.84, 2.5, -0.09, 0]}
-distance: {threshold: 0.02}
+distance: {threshold: 0.02, source: geometry}
+# The fused condition (paper section 6, issue 6): the learned aid with depth inputs from the
+# static Kinect behind the user (scene camera behind_user), one map per trial from the rest pose
+# (the scene is static; rate 0), read out at 320x240 (decimate 2) to keep the protocol fast.
+depth: {camera: ../cameras/kinect-v1.yaml, scene_camera: behind_user, rate: 0, decimate: 2,
+        resolution: 0.02, leaf: 0.01, padding: 0.02, fov_deg: 30, noise: true,
+        aid: ../aid/fused-exp1.yaml}
 logs: {operator: 1}
 paper:
   source: "section 4.4, Fig. 10 and 11a"

@@ -168,4 +168,23 @@ DepthCameraModel load_camera_model(const std::string& path) {
   return c;
 }
 
+DepthCameraModel decimated(const DepthCameraModel& camera, int n) {
+  if (n < 1 || camera.intrinsics.width / n < 1 || camera.intrinsics.height / n < 1)
+    throw ConfigError(camera.loc, "camera '" + camera.name + "': cannot decimate " +
+                                      std::to_string(camera.intrinsics.width) + "x" +
+                                      std::to_string(camera.intrinsics.height) + " by " +
+                                      std::to_string(n));
+  if (n == 1) return camera;
+  DepthCameraModel c = camera;
+  const double k = static_cast<double>(n);
+  c.name += "/" + std::to_string(n);
+  c.intrinsics.width /= n;
+  c.intrinsics.height /= n;
+  c.intrinsics.fx /= k;
+  c.intrinsics.fy /= k;
+  c.intrinsics.cx = (camera.intrinsics.cx + 0.5) / k - 0.5;
+  c.intrinsics.cy = (camera.intrinsics.cy + 0.5) / k - 0.5;
+  return c;
+}
+
 }  // namespace skinaid::perception

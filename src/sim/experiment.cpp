@@ -7,6 +7,7 @@
 #include <memory>
 #include <mutex>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <set>
 #include <thread>
@@ -36,7 +37,8 @@ std::uint64_t seed_of(std::uint64_t base, std::initializer_list<std::uint64_t> p
   return s;
 }
 
-const char* const kConditionNames[] = {"none", "learned", "distance", "pretrained"};
+const char* const kConditionNames[] = {"none", "learned", "distance", "pretrained", "fused"};
+constexpr int kConditions = 5;
 
 }  // namespace
 
@@ -45,7 +47,7 @@ const char* to_string(Condition c) noexcept {
 }
 
 bool parse_condition(const std::string& text, Condition& out) noexcept {
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < kConditions; ++i) {
     if (text == kConditionNames[i]) {
       out = static_cast<Condition>(i);
       return true;
@@ -100,6 +102,22 @@ Diagnostics ExperimentConfig::validate() const {
   if (!(log_rate > 0.0) || log_rate > control_rate)
     d.add(at, "trial: need 0 < log_rate <= control_rate");
   if (!(distance_threshold > 0.0)) d.add(at, "distance.threshold must be > 0");
+  const bool fused =
+      std::find(conditions.begin(), conditions.end(), Condition::kFused) != conditions.end();
+  if (fused && !depth.present) d.add(at, "condition fused needs a depth section (the camera)");
+  if (distance_source == DistanceSource::kDepth && !depth.present)
+    d.add(at, "distance.source depth needs a depth section (the camera)");
+  if (depth.present) {
+    if (depth.scene_camera.empty() == depth.link.empty())
+      d.add(at, "depth: give exactly one of scene_camera and link");
+    if (!(depth.rate >= 0.0)) d.add(at, "depth.rate must be >= 0 Hz");
+    if (!(depth.resolution > 0.0)) d.add(at, "depth.resolution must be > 0 m");
+    if (!(depth.leaf > 0.0)) d.add(at, "depth.leaf must be > 0 m");
+    if (!(depth.padding >= 0.0)) d.add(at, "depth.padding must be >= 0 m");
+    if (depth.decimate < 1) d.add(at, "depth.decimate must be >= 1");
+    if (!(depth.fov_deg > 0.0 && depth.fov_deg < 180.0))
+      d.add(at, "depth.fov_deg must be in (0, 180) deg");
+  }
   if (log_operator < 0 || log_operator > operators)
     d.add(at, "logs.operator must be 0 or an operator number");
   d.append(delay.validate(at));
@@ -123,7 +141,7 @@ ExperimentConfig load_experiment_config(const std::string& path) {
                                              "training",  "measured",       "pretrain_trials",
                                              "delay",     "trial",          "distance",
                                              "approach",  "completion",     "logs",
-                                             "paper"});
+                                             "paper",     "depth"});
   r.read(root, "name", "experiment", c.name);
   r.read_optional(root, "description", "experiment", c.description);
   int seed = 1;
@@ -146,7 +164,8 @@ ExperimentConfig load_experiment_config(const std::string& path) {
     for (const auto& n : root["conditions"]) {
       Condition cond;
       if (!n.IsScalar() || !parse_condition(n.as<std::string>(), cond)) {
-        r.error(n, "experiment.conditions", "expected none, learned, distance or pretrained");
+        r.error(n, "experiment.conditions",
+                "expected none, learned, distance, pretrained or fused");
       } else {
         c.conditions.push_back(cond);
       }
@@ -205,8 +224,51 @@ ExperimentConfig load_experiment_config(const std::string& path) {
     r.read_optional(n, "sensor_noise", "experiment.trial", c.sensor_noise);
   }
   if (const YAML::Node n = root["distance"]; n && r.expect_map(n, "experiment.distance")) {
-    r.reject_unknown_keys(n, "experiment.distance", {"threshold"});
+    r.reject_unknown_keys(n, "experiment.distance", {"threshold", "source"});
     r.read(n, "threshold", "experiment.distance", c.distance_threshold);
+    std::string source = "geometry";
+    r.read_optional(n, "source", "experiment.distance", source);
+    if (source == "depth") {
+      c.distance_source = DistanceSource::kDepth;
+    } else if (source != "geometry") {
+      r.error(n["source"], "experiment.distance",
+              "source must be geometry or depth, got '" + source + "'");
+    }
+  }
+  if (const YAML::Node n = root["depth"]; n && r.expect_map(n, "experiment.depth")) {
+    const std::string ctx = "experiment.depth";
+    r.reject_unknown_keys(n, ctx,
+                          {"camera", "scene_camera", "link", "lMc", "rate", "resolution", "leaf",
+                           "padding", "fov_deg", "noise", "discretize", "decimate", "aid"});
+    DepthConfig& d = c.depth;
+    d.present = true;
+    std::string rel;
+    if (r.read(n, "camera", ctx, rel)) d.camera = resolve_relative(path, rel);
+    if (n["link"]) {
+      d.scene_camera.clear();
+      r.read(n, "link", ctx, d.link);
+    }
+    r.read_optional(n, "scene_camera", ctx, d.scene_camera);
+    if (const YAML::Node m = n["lMc"]; m && r.expect_map(m, ctx + ".lMc")) {
+      r.reject_unknown_keys(m, ctx + ".lMc", {"xyz", "rpy"});
+      std::vector<double> xyz{0, 0, 0}, rpy{0, 0, 0};
+      r.read(m, "xyz", ctx + ".lMc", xyz);
+      r.read(m, "rpy", ctx + ".lMc", rpy);
+      if (xyz.size() == 3 && rpy.size() == 3) {
+        d.lMc = pose_from_xyz_rpy({xyz[0], xyz[1], xyz[2]}, {rpy[0], rpy[1], rpy[2]});
+      } else {
+        r.error(m, ctx + ".lMc", "xyz and rpy need 3 values each");
+      }
+    }
+    r.read_optional(n, "rate", ctx, d.rate);
+    r.read_optional(n, "resolution", ctx, d.resolution);
+    r.read_optional(n, "leaf", ctx, d.leaf);
+    r.read_optional(n, "padding", ctx, d.padding);
+    r.read_optional(n, "fov_deg", ctx, d.fov_deg);
+    r.read_optional(n, "noise", ctx, d.noise);
+    r.read_optional(n, "discretize", ctx, d.discretize);
+    r.read_optional(n, "decimate", ctx, d.decimate);
+    if (n["aid"] && r.read(n, "aid", ctx, rel)) d.aid = resolve_relative(path, rel);
   }
   if (const YAML::Node n = root["approach"]; n && r.expect_map(n, "experiment.approach")) {
     const std::string ctx = "experiment.approach";
@@ -285,9 +347,17 @@ struct Seen {
 // Everything one worker needs for one operator (or the pretraining run).
 class OperatorRun {
  public:
+  // With `depth` (the fused condition or distance.source depth in the config): extra simulations
+  // with the depth camera, so the other conditions do not pay for depth frames.
+  struct DepthSetup {
+    DepthParams params;
+    skin::SkinLayout fused_layout;
+    aid::AidParams fused_aid;
+  };
   OperatorRun(const ExperimentConfig& c, const Scene& scene, const model::Model& model,
               const model::RobotConfig& robot, const skin::SkinLayout& layout,
-              const aid::AidParams& aid_params, const OperatorParams& op)
+              const aid::AidParams& aid_params, const OperatorParams& op,
+              const DepthSetup* depth = nullptr)
       : c_(c),
         scene_(scene),
         layout_(layout),
@@ -298,6 +368,22 @@ class OperatorRun {
         commands_(static_cast<std::size_t>(std::ceil(5.0 * c.control_rate)) + 16),
         seen_(static_cast<std::size_t>(std::ceil(6.0 * c.control_rate)) + 16) {
     sim_.set_distance_threshold(c.distance_threshold);
+    if (depth) {
+      const bool fused = std::find(c.conditions.begin(), c.conditions.end(), Condition::kFused) !=
+                         c.conditions.end();
+      if (fused) {
+        fused_ = std::make_unique<Simulation>(scene, model, robot, depth->fused_layout,
+                                              depth->fused_aid, c.sensors, sim_params(c));
+        fused_->enable_depth(depth->params);
+      }
+      if (c.distance_source == DistanceSource::kDepth) {
+        distance_ = std::make_unique<Simulation>(scene, model, robot, layout, aid_params, c.sensors,
+                                                 sim_params(c));
+        distance_->set_distance_threshold(c.distance_threshold);
+        distance_->enable_depth(depth->params);
+        distance_->set_distance_source(DistanceSource::kDepth);
+      }
+    }
     rest_ = Eigen::VectorXd::Zero(model.nq());
     if (!c.rest_q.empty()) {
       if (static_cast<int>(c.rest_q.size()) != model.nq()) {
@@ -321,6 +407,12 @@ class OperatorRun {
   }
 
   Simulation& sim() noexcept { return sim_; }
+  //! The simulation that runs trials of condition `cond`.
+  Simulation& sim(Condition cond) noexcept {
+    if (cond == Condition::kFused && fused_) return *fused_;
+    if (cond == Condition::kDistance && distance_) return *distance_;
+    return sim_;
+  }
   OperatorModel& op() noexcept { return op_; }
 
   std::vector<LogColumn> log_columns() {
@@ -352,9 +444,10 @@ class OperatorRun {
                          : cond == Condition::kDistance ? AidMode::kDistance
                                                         : AidMode::kLearned;
     const bool feel = mode == AidMode::kLearned;
-    sim_.aid().set_learning(learning);
-    sim_.set_distance_ignore(scene_.find(target->id));
-    sim_.reset(rest_, seed_of(seed, {1}));
+    Simulation& sim = this->sim(cond);
+    sim.aid().set_learning(learning);
+    sim.set_distance_ignore(scene_.find(target->id));
+    sim.reset(rest_, seed_of(seed, {1}));
     op_.start_trial(target->wMpregrasp, seed_of(seed, {2}));
     delay_.reset(seed_of(seed, {3}));
     commands_.clear();
@@ -369,7 +462,7 @@ class OperatorRun {
     std::vector<double> row;
     if (log) row.resize(log->columns());
     const Eigen::Isometry3d& wMb = scene_.wMb;
-    Eigen::Isometry3d wMe = wMb * sim_.data().bMl.back();
+    Eigen::Isometry3d wMe = wMb * sim.data().bMl.back();
     Command held;
     double perceived_t = -1.0, r_max_fb = 0.0;
     std::size_t assisted = 0;
@@ -379,7 +472,7 @@ class OperatorRun {
     for (; k < n_steps && !done; ++k) {
       const double t = static_cast<double>(k) * dt_;
       delay_.next();
-      push_seen(Seen{wMe, monitor.collisions(), sim_.result().r_max});
+      push_seen(Seen{wMe, monitor.collisions(), sim.result().r_max});
       // What the operator sees: the scene lagged by the reaction time and the feedback delay
       // (never going back in time); the force is felt after the feedback delay only.
       const double fb = delay_.feedback_delay();
@@ -395,33 +488,33 @@ class OperatorRun {
       op_.command(t, p, feel, cmd.twist, cmd.stylus);
       commands_.push(t, cmd, delay_.command_delay());
       if (!commands_.latest(t, held)) held = Command{};
-      sim_.step(held.twist, held.stylus, mode);
-      const Eigen::Isometry3d next = wMb * sim_.data().bMl.back();
+      sim.step(held.twist, held.stylus, mode);
+      const Eigen::Isometry3d next = wMb * sim.data().bMl.back();
       const double speed = (next.translation() - wMe.translation()).norm() / dt_;
       const double rate = Eigen::AngleAxisd(wMe.linear().transpose() * next.linear()).angle() / dt_;
       wMe = next;
-      const bool contact = sim_.contacts().count > 0;
+      const bool contact = sim.contacts().count > 0;
       const int before = monitor.collisions();
       done = monitor.update(t + dt_, wMe, speed, rate, contact);
-      if (monitor.collisions() > before && sim_.contacts().count > 0) {
+      if (monitor.collisions() > before && sim.contacts().count > 0) {
         // Name the episode by its deepest contact: link:object.
-        const Contact* deepest = &sim_.contacts().contacts[0];
-        for (int i = 1; i < sim_.contacts().count; ++i)
-          if (sim_.contacts().contacts[static_cast<std::size_t>(i)].depth > deepest->depth)
-            deepest = &sim_.contacts().contacts[static_cast<std::size_t>(i)];
+        const Contact* deepest = &sim.contacts().contacts[0];
+        for (int i = 1; i < sim.contacts().count; ++i)
+          if (sim.contacts().contacts[static_cast<std::size_t>(i)].depth > deepest->depth)
+            deepest = &sim.contacts().contacts[static_cast<std::size_t>(i)];
         const std::string what =
-            sim_.aid().model().links()[static_cast<std::size_t>(deepest->link)].name + ":" +
+            sim.aid().model().links()[static_cast<std::size_t>(deepest->link)].name + ":" +
             scene_.objects[static_cast<std::size_t>(deepest->object)].id;
         rec.collided += (rec.collided.empty() ? "" : ";") + what;
       }
-      const aid::AidResult& res = sim_.result();
+      const aid::AidResult& res = sim.result();
       if (res.assisted) ++assisted;
       ratios_.push_back(res.r_max);
-      if (contact) force_sum += sim_.taxels().sum() * dt_;
+      if (contact) force_sum += sim.taxels().sum() * dt_;
       if (log && k % log_every == 0) {
         std::size_t col = 0;
         row[col++] = t;
-        for (int j = 0; j < sim_.q().size(); ++j) row[col++] = sim_.q()[j];
+        for (int j = 0; j < sim.q().size(); ++j) row[col++] = sim.q()[j];
         row[col++] = cmd.twist[0];
         row[col++] = cmd.twist[2];
         row[col++] = cmd.twist[4];
@@ -429,12 +522,12 @@ class OperatorRun {
         for (int i = 0; i < 6; ++i) row[col++] = held.twist[i];
         for (int i = 0; i < 3; ++i) row[col++] = wMe.translation()[i];
         aid::HapticForce hf;
-        aid::haptic_force(sim_.aid().params().feedback, cmd.stylus, feel ? r_max_fb : 0.0, hf);
+        aid::haptic_force(sim.aid().params().feedback, cmd.stylus, feel ? r_max_fb : 0.0, hf);
         for (int i = 0; i < 3; ++i) row[col++] = hf.prox[i];
         for (int i = 0; i < 3; ++i) row[col++] = hf.total[i];
         row[col++] = res.r_max;
         row[col++] = res.assisted ? 1.0 : 0.0;
-        row[col++] = sim_.contacts().count;
+        row[col++] = sim.contacts().count;
         row[col++] = delay_.current();
         row[col++] = monitor.collisions();
         if (log->write_row(row.data(), col) != Status::kOk)
@@ -458,7 +551,7 @@ class OperatorRun {
     rec.submovements = op_.submovements();
     rec.w_mean.clear();
     for (std::size_t l = 0; l < layout_.links.size(); ++l)
-      rec.w_mean.push_back(sim_.aid().network(static_cast<int>(l)).mean_weight());
+      rec.w_mean.push_back(sim.aid().network(static_cast<int>(l)).mean_weight());
     op_.end_trial(rec.collisions);
   }
 
@@ -480,6 +573,7 @@ class OperatorRun {
   const skin::SkinLayout& layout_;
   double dt_;
   Simulation sim_;
+  std::unique_ptr<Simulation> fused_, distance_;
   OperatorModel op_;
   DelayProcess delay_;
   DelayLine<Command> commands_;
@@ -527,6 +621,26 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
   const aid::AidParams aid_params = aid::load_aid_params(c.aid);
   const OperatorPopulation pop = load_population(c.population);
   for (const auto& l : layout.links) out.links.push_back(l.link);
+  // The depth camera (fused condition, depth distance): camera and parameters checked here, once.
+  std::optional<OperatorRun::DepthSetup> depth_setup;
+  if (c.depth.present) {
+    OperatorRun::DepthSetup d;
+    d.params.camera = perception::load_camera_model(c.depth.camera);
+    d.params.mount.scene_camera = c.depth.scene_camera;
+    d.params.mount.link = c.depth.link;
+    d.params.mount.lMc = c.depth.lMc;
+    d.params.rate = c.depth.rate;
+    d.params.resolution = c.depth.resolution;
+    d.params.leaf = c.depth.leaf;
+    d.params.padding = c.depth.padding;
+    d.params.noise = c.depth.noise;
+    d.params.discretize = c.depth.discretize;
+    d.params.decimate = c.depth.decimate;
+    d.params.validate().throw_if_any("invalid depth section in " + c.file);
+    d.fused_layout = skin::with_depth_inputs(layout, c.depth.fov_deg);
+    d.fused_aid = c.depth.aid.empty() ? aid_params : aid::load_aid_params(c.depth.aid);
+    depth_setup = std::move(d);
+  }
 
   // Operators and their condition orders.
   std::mt19937_64 pop_rng(seed_of(c.seed, {100}));
@@ -579,7 +693,8 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
     int order = 0;
     for (Condition cond : out.orders[static_cast<std::size_t>(i)]) {
       ++order;
-      const bool aided = cond == Condition::kLearned || cond == Condition::kPretrained;
+      const bool aided = cond == Condition::kLearned || cond == Condition::kPretrained ||
+                         cond == Condition::kFused;
       add_phase(cond, order, "train", c.training, c.training_tasks, aided);
       add_phase(cond, order, "measure", c.measured, c.tasks, false);
     }
@@ -619,7 +734,8 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
       auto& plan = plans[static_cast<std::size_t>(i)];
       try {
         OperatorRun run(c, scene, model, robot, layout, aid_params,
-                        out.operators[static_cast<std::size_t>(i)]);
+                        out.operators[static_cast<std::size_t>(i)],
+                        depth_setup ? &*depth_setup : nullptr);
         Condition current = Condition::kNone;
         bool first = true;
         std::set<std::pair<Condition, int>> logged;  // (condition, task) with a measured log
@@ -629,7 +745,7 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
             if (p.rec.condition == Condition::kPretrained) {
               run.sim().aid().set_weights(pretrained);
             } else {
-              run.sim().aid().reset_weights();
+              run.sim(p.rec.condition).aid().reset_weights();
             }
             current = p.rec.condition;
             first = false;

@@ -201,7 +201,7 @@ std::string write_summary(const ExperimentResult& r, const std::string& json_pat
     j["results"][to_string(k)] = cj;
   }
   // Mean learned weight per link after each training trial of the aided conditions.
-  for (Condition k : {Condition::kLearned, Condition::kPretrained}) {
+  for (Condition k : {Condition::kLearned, Condition::kPretrained, Condition::kFused}) {
     if (std::find(c.conditions.begin(), c.conditions.end(), k) == c.conditions.end()) continue;
     nlohmann::json curve = nlohmann::json::array();
     for (const TrialRecord& t : r.trials) {

@@ -143,6 +143,7 @@ Diagnostics DepthParams::validate() const {
   if (!(std::isfinite(rate) && rate >= 0.0 && rate <= camera.rate))
     d.add(at, "rate must be in [0, camera rate " + std::to_string(camera.rate) + "] Hz, got " +
                   std::to_string(rate));
+  if (decimate < 1) d.add(at, "decimate must be >= 1, got " + std::to_string(decimate));
   if (!(std::isfinite(box_margin) && box_margin >= 0.0))
     d.add(at, "box_margin must be >= 0 m, got " + std::to_string(box_margin));
   return d;
@@ -166,10 +167,11 @@ void Simulation::enable_depth(const DepthParams& params) {
   box = Eigen::AlignedBox3d(box.min().array() - params.box_margin,
                             box.max().array() + params.box_margin);
   depth_ = params;
+  depth_.camera = perception::decimated(params.camera, params.decimate);
   robot_pose_ = std::make_unique<perception::RobotGeometry>(model_);
-  renderer_ = std::make_unique<DepthRenderer>(params.camera, *geometry_, 1, params.noise);
+  renderer_ = std::make_unique<DepthRenderer>(depth_.camera, *geometry_, 1, params.noise);
   mapper_ =
-      std::make_unique<perception::DepthMapper>(params.camera, model_, box, mapper_params(params));
+      std::make_unique<perception::DepthMapper>(depth_.camera, model_, box, mapper_params(params));
   depth_every_ =
       params.rate > 0.0
           ? std::max<std::size_t>(

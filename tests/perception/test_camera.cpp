@@ -162,3 +162,23 @@ TEST(CameraModel, ValidateListsEveryProblem) {
   ok.quantisation = std::nan("");
   EXPECT_EQ(ok.validate().size(), 2u) << ok.validate().to_string();
 }
+
+TEST(CameraModel, DecimatedCameraKeepsThePixelRays) {
+  const DepthCameraModel k = load_camera_model(calib("cameras/kinect-v1.yaml"));
+  const DepthCameraModel h = decimated(k, 2);
+  EXPECT_EQ(h.intrinsics.width, 320);
+  EXPECT_EQ(h.intrinsics.height, 240);
+  EXPECT_TRUE(h.validate().empty()) << h.validate().to_string();
+  // Pixel (u, v) of the decimated image covers full-resolution pixels 2u, 2u + 1: its centre,
+  // 2u + 0.5, has the same ray.
+  for (int u : {0, 17, 319}) {
+    for (int v : {0, 101, 239}) {
+      const Eigen::Vector3d a = h.pixel_ray(u, v), b = k.pixel_ray(2 * u + 0.5, 2 * v + 0.5);
+      EXPECT_NEAR((a - b).norm(), 0.0, 1e-12) << u << "," << v;
+    }
+  }
+  EXPECT_NEAR(h.horizontal_fov(), k.horizontal_fov(), 1e-9);
+  EXPECT_EQ(decimated(k, 1).intrinsics.width, 640);
+  EXPECT_THROW(decimated(k, 0), ConfigError);
+  EXPECT_THROW(decimated(k, 1000), ConfigError);
+}

@@ -81,6 +81,13 @@ struct DepthCameraModel {
   bool project(const Eigen::Vector3d& p_c, double& u, double& v) const noexcept;
 };
 
+//! The camera read out at every n-th pixel in both directions (n >= 1; binning-free decimation,
+//! as drivers offer to save bandwidth): width and height divided by n (rounded down), focal
+//! lengths divided by n, principal point mapped so that pixel centres keep their rays,
+//! c' = (c + 0.5) / n - 0.5; range, noise and rate unchanged; name gets "/n". Throws ConfigError
+//! for n < 1 or an image smaller than one pixel.
+DepthCameraModel decimated(const DepthCameraModel& camera, int n);
+
 //! Load and validate a camera file (format: see the header comment of
 //! calib/cameras/kinect-v1.yaml).
 //! Unknown keys, missing keys and invalid values are all reported in one ConfigError, each as

@@ -12,9 +12,12 @@
 //!     (learning off, weights frozen; all tasks, including the unseen ones of experiment 2).
 //!     Each session holds `repetitions` trials of every task in a seeded random order.
 //! Conditions: `none` (the benchmark: no aid), `learned` (the paper's aid, weights from zero),
-//! `distance` (MoveIt Servo's law on the true distance, simulation.hpp AidMode::kDistance) and
+//! `distance` (MoveIt Servo's law on the robot-scene distance, simulation.hpp AidMode::kDistance;
+//! the distance from the true geometry or, with distance.source depth, from the depth map),
 //! `pretrained` (learned, starting from weights trained in simulation by a nominal operator on
-//! the training tasks before the experiment).
+//! the training tasks before the experiment) and `fused` (learned, weights from zero, with the
+//! depth inputs of the `depth` section added to the link networks: paper section 6's depth
+//! sensing fused into the aid).
 //! Each tick of a trial: operator command (from what it perceives, lagged by its reaction time
 //! and the feedback delay) -> command delay line (D_cmd = share D(t)) -> robot tick
 //! (Simulation::step in the condition's mode) -> feedback delay line (r_max, collisions) ->
@@ -42,9 +45,9 @@
 
 namespace skinaid::sim {
 
-enum class Condition { kNone, kLearned, kDistance, kPretrained };
+enum class Condition { kNone, kLearned, kDistance, kPretrained, kFused };
 const char* to_string(Condition c) noexcept;
-//! Parse "none", "learned", "distance", "pretrained"; false otherwise.
+//! Parse "none", "learned", "distance", "pretrained", "fused"; false otherwise.
 bool parse_condition(const std::string& text, Condition& out) noexcept;
 
 //! Sessions of one phase: `sessions` sessions of `repetitions` trials per task.
@@ -58,6 +61,24 @@ struct PaperResults {
   double overall_relative_change = 0.0;  //!< e.g. -0.126
   double overall_z = 0.0, overall_p = 1.0;
   std::vector<std::pair<int, std::pair<double, double>>> tasks;  //!< task -> (Z, p) reported
+};
+
+//! The depth camera of the `fused` condition and of distance.source depth (section `depth`).
+struct DepthConfig {
+  bool present = false;                      //!< the section was given
+  std::string camera;                        //!< camera model file (resolved path)
+  std::string scene_camera = "behind_user";  //!< mount: a camera of the scene, or
+  std::string link;                          //!< mount: a robot link (then lMc is used)
+  Eigen::Isometry3d lMc = Eigen::Isometry3d::Identity();  //!< link mount pose [m, rad]
+  double rate = 0.0;         //!< map updates during a trial [Hz] (0: one frame at the start)
+  double resolution = 0.02;  //!< map voxel edge [m]
+  double leaf = 0.01;        //!< voxel-grid filter leaf [m]
+  double padding = 0.02;     //!< self-filter padding [m]
+  double fov_deg = 30.0;     //!< full cone of each depth input [deg]
+  bool noise = true;         //!< camera noise and dropouts
+  bool discretize = false;   //!< one ray per endpoint voxel in the map update
+  int decimate = 1;          //!< every n-th pixel (perception::decimated)
+  std::string aid;           //!< aid parameters of `fused` (resolved path; empty: the main aid)
 };
 
 //! An experiment configuration (calib/experiments/*.yaml; format in the README).
@@ -79,7 +100,9 @@ struct ExperimentConfig {
   double sensor_rate = 50.0;         //!< [Hz]
   double log_rate = 50.0;            //!< rows of the logged trials [Hz]
   double distance_threshold = 0.02;  //!< `distance` baseline d_0 [m] (moveit_servo default)
-  std::vector<double> rest_q;        //!< rest pose [rad]; empty: all zero
+  DistanceSource distance_source = DistanceSource::kGeometry;  //!< distance.source
+  DepthConfig depth;                                           //!< section `depth`
+  std::vector<double> rest_q;                                  //!< rest pose [rad]; empty: all zero
   bool sensor_noise = true;
   ApproachPlan approach;
   CompletionParams completion;

@@ -131,6 +131,7 @@ struct DepthParams {
   double leaf = 0.01;        //!< voxel-grid filter leaf [m], > 0
   double padding = 0.02;     //!< self-filter padding [m], >= 0
   bool discretize = false;   //!< one ray per endpoint voxel in the map update (faster)
+  int decimate = 1;          //!< render and process every n-th pixel (perception::decimated)
   //! Map updates during a trial [Hz], >= 0 and <= camera.rate; 0: one frame at reset() only
   //! (a static scene seen once from the rest pose).
   double rate = 0.0;
