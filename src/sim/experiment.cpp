@@ -636,9 +636,19 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
     d.params.noise = c.depth.noise;
     d.params.discretize = c.depth.discretize;
     d.params.decimate = c.depth.decimate;
-    d.params.validate().throw_if_any("invalid depth section in " + c.file);
+    // Problems of the section are reported at the experiment file, like the loader's.
+    Diagnostics problems;
+    const Diagnostics own = d.params.validate();
+    for (const Diagnostic& item : own.items())
+      problems.add(SourceLoc{c.file, 0, 0}, "depth: " + item.message);
     d.fused_layout = skin::with_depth_inputs(layout, c.depth.fov_deg);
     d.fused_aid = c.depth.aid.empty() ? aid_params : aid::load_aid_params(c.depth.aid);
+    const Diagnostics fit = d.fused_aid.validate_for(d.fused_layout);
+    for (const Diagnostic& item : fit.items())
+      problems.add(SourceLoc{c.file, 0, 0},
+                   "depth.aid (" + (c.depth.aid.empty() ? c.aid : c.depth.aid) +
+                       ") does not suit the layout with depth inputs: " + item.message);
+    problems.throw_if_any("invalid depth section in " + c.file);
     depth_setup = std::move(d);
   }
 

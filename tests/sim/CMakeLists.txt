@@ -13,3 +13,4 @@ skinaid_test(test_sim_depth_render SOURCES test_depth_render.cpp LIBS skinaid::s
 find_package(PCL 1.12 REQUIRED COMPONENTS common filters)
 target_include_directories(test_sim_simulation SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(test_sim_simulation PRIVATE ${PCL_DEFINITIONS})
+target_include_directories(test_sim_experiment SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -104,8 +104,34 @@ TEST(Experiment, EveryDocumentedSectionKeyIsAccepted) {
       "completion: {finger_left: [-0.02, 0.055, 0], finger_right: [-0.02, -0.055, 0], "
       "pad_length: 0.12, height_margin: 0.01, axis_fraction: 0.4, max_speed: 0.03, "
       "max_rate: 0.2, penalty: 5, episode_gap: 0.3}\n"
-      "logs: {operator: 1, all: true}\ndistance: {threshold: 0.03}\noperators: 1\n");
+      "logs: {operator: 1, all: true}\ndistance: {threshold: 0.03, source: depth}\n"
+      "operators: 1\n"
+      "depth: {camera: " +
+          calib("cameras/pmd-nano.yaml") +
+          ", scene_camera: behind_user, rate: 1, resolution: 0.03, leaf: 0.015, padding: 0.03, "
+          "fov_deg: 20, noise: false, discretize: true, decimate: 4, aid: " +
+          calib("aid/fused-exp1.yaml") + "}\n");
   const ExperimentConfig c = load_experiment_config(path);
+  EXPECT_EQ(c.distance_source, DistanceSource::kDepth);
+  EXPECT_TRUE(c.depth.present);
+  EXPECT_EQ(c.depth.scene_camera, "behind_user");
+  EXPECT_DOUBLE_EQ(c.depth.rate, 1.0);
+  EXPECT_DOUBLE_EQ(c.depth.resolution, 0.03);
+  EXPECT_DOUBLE_EQ(c.depth.leaf, 0.015);
+  EXPECT_DOUBLE_EQ(c.depth.padding, 0.03);
+  EXPECT_DOUBLE_EQ(c.depth.fov_deg, 20.0);
+  EXPECT_FALSE(c.depth.noise);
+  EXPECT_TRUE(c.depth.discretize);
+  EXPECT_EQ(c.depth.decimate, 4);
+  EXPECT_EQ(c.depth.aid, calib("aid/fused-exp1.yaml"));
+  // A hand-mounted camera: link and its lMc instead of a scene camera.
+  const ExperimentConfig hand = load_experiment_config(write_config(
+      "hand_camera", "depth: {camera: " + calib("cameras/pmd-nano.yaml") +
+                         ", link: link5, lMc: {xyz: [0.0, 0.0, 0.05], rpy: [0, 0, 0.5]}}\n"
+                         "operators: 1\n"));
+  EXPECT_TRUE(hand.depth.scene_camera.empty());
+  EXPECT_EQ(hand.depth.link, "link5");
+  EXPECT_NEAR(hand.depth.lMc.translation().z(), 0.05, 1e-12);
   EXPECT_DOUBLE_EQ(c.approach.lateral_tolerance, 0.015);
   EXPECT_DOUBLE_EQ(c.completion.pad_length, 0.12);
   EXPECT_DOUBLE_EQ(c.completion.penalty, 5.0);
@@ -199,4 +225,93 @@ TEST(Experiment, AidedConditionsLearnInTrainingOnlyAndCollisionsAreNamed) {
   }
   EXPECT_GT(collisions, 0);
   EXPECT_EQ(named, collisions);
+}
+
+namespace {
+
+std::string depth_section(const std::string& extra = "") {
+  return "depth: {camera: " + calib("cameras/kinect-v1.yaml") +
+         ", scene_camera: behind_user, rate: 0, decimate: 2, aid: " + calib("aid/fused-exp1.yaml") +
+         extra + "}\n";
+}
+
+}  // namespace
+
+TEST(Experiment, FusedLearnsDepthWeightsInTrainingAndDistanceCanUseTheDepthMap) {
+  // fused: the learned aid with depth inputs; its networks have more inputs than `learned` and
+  // learn (weights from zero, training only); distance.source depth runs the MoveIt-like law on
+  // the depth map's distance field.
+  const std::string path = write_config(
+      "fused_protocol",
+      "operators: 2\nconditions: [none, learned, distance, fused]\ntasks: [1, 3, 5]\n"
+      "familiarization: {sessions: 0, repetitions: 0}\n"
+      "training: {sessions: 1, repetitions: 2}\nmeasured: {sessions: 1, repetitions: 1}\n"
+      "distance: {threshold: 0.02, source: depth}\n" +
+          depth_section());
+  const ExperimentConfig c = load_experiment_config(path);
+  EXPECT_TRUE(c.depth.present);
+  EXPECT_EQ(c.depth.decimate, 2);
+  EXPECT_EQ(c.distance_source, DistanceSource::kDepth);
+  const ExperimentResult r = run_experiment(c, RunOptions{});
+  std::map<Condition, int> trials;
+  std::map<Condition, double> assisted;
+  bool fused_learned = false;
+  for (const TrialRecord& t : r.trials) {
+    ++trials[t.condition];
+    assisted[t.condition] += t.assisted_pct;
+    if (t.condition == Condition::kFused && t.phase == "train")
+      for (double w : t.w_mean) fused_learned |= w > 0.0;
+    if (t.condition == Condition::kNone)
+      for (double w : t.w_mean) EXPECT_EQ(w, 0.0);
+  }
+  EXPECT_EQ(trials[Condition::kFused], 2 * (6 + 3));
+  EXPECT_EQ(trials[Condition::kDistance], 2 * (6 + 3));
+  EXPECT_TRUE(fused_learned) << "fused never learned a weight in training";
+  // The fused aid acts before contacts, unlike the IR-only aid in this scene (the depth inputs
+  // see the shelves the IR sensors miss): more assisted time.
+  EXPECT_GT(assisted[Condition::kFused], assisted[Condition::kLearned]);
+  // Every condition is in the summary.
+  const std::string json = write_summary(r, bin("fused.json"), bin("fused.md"));
+  EXPECT_NE(json.find("\"fused\""), std::string::npos);
+}
+
+TEST(Experiment, DepthSectionErrorsNameFileAndLine) {
+  auto expect_error = [](const std::string& name, const std::string& extra,
+                         const std::string& what) {
+    const std::string path = write_config(name, extra);
+    try {
+      const ExperimentConfig c = load_experiment_config(path);
+      run_experiment(c, RunOptions{});
+      ADD_FAILURE() << "accepted " << extra;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(e.diagnostics().to_string().find(what), std::string::npos)
+          << e.diagnostics().to_string();
+      EXPECT_NE(e.diagnostics().to_string().find(name + ".yaml"), std::string::npos)
+          << e.diagnostics().to_string();
+    }
+  };
+  expect_error("fused_without_depth", "conditions: [none, fused]\n",
+               "condition fused needs a depth section");
+  expect_error("depth_distance_without_depth", "distance: {threshold: 0.02, source: depth}\n",
+               "distance.source depth needs a depth section");
+  expect_error("bad_distance_source", "distance: {threshold: 0.02, source: lidar}\n",
+               "source must be geometry or depth, got 'lidar'");
+  expect_error("bad_depth_key", "conditions: [none, fused]\n" + depth_section(", colour: true"),
+               "colour");
+  expect_error("bad_depth_fov", "conditions: [none, fused]\n" + depth_section(", fov_deg: 200"),
+               "depth.fov_deg must be in (0, 180)");
+  expect_error("bad_depth_rate",
+               "operators: 1\nconditions: [none, fused]\ndepth: {camera: " +
+                   calib("cameras/kinect-v1.yaml") + ", rate: 200}\n",
+               "rate must be in [0, camera rate");
+  expect_error("unstable_fused_aid",
+               "operators: 1\nconditions: [none, fused]\ndepth: {camera: " +
+                   calib("cameras/kinect-v1.yaml") + "}\n",
+               "depth.aid (" + calib("aid/paper-exp1.yaml") +
+                   ") does not suit the layout with depth inputs");
+  expect_error("bad_depth_mount",
+               "operators: 1\nconditions: [none, fused]\ndepth: {camera: " +
+                   calib("cameras/kinect-v1.yaml") +
+                   ", scene_camera: on_the_moon, aid: " + calib("aid/fused-exp1.yaml") + "}\n",
+               "has no camera 'on_the_moon'");
 }
