@@ -11,6 +11,7 @@ writes into DIR/plots/, printing one line per PNG written:
   trajectories.png  end-effector paths of one operator, reference vs another condition (Fig. 12)
   aided_trial.png   time profiles of one trial with an aided condition (Fig. 14a)
   training.png      the learned weights over the training trials, per operator (Fig. 21)
+  training_fused.png  the same for the fused condition (IR and depth inputs), when it ran
 
 A plot whose data is absent (no logs, no training trials, ...) is skipped with a note on
 stderr; the exit code is still 0. Bad input (a missing file or column, an unparsable number)
@@ -535,12 +536,12 @@ def plot_aided_trial(ex):
     return fig, what
 
 
-def plot_training(ex):
+def plot_training(ex, condition="learned"):
     if not ex.links:
         raise Skip("trials.csv has no w_mean:<link> columns")
-    train = [t for t in ex.trials if t["condition"] == "learned" and t["phase"] == "train"]
+    train = [t for t in ex.trials if t["condition"] == condition and t["phase"] == "train"]
     if not train:
-        raise Skip("no training trials of the learned condition (phase == train)")
+        raise Skip(f"no training trials of the {condition} condition (phase == train)")
     ops = sorted({t["operator"] for t in train})
     ncols = math.ceil(math.sqrt(len(ops)))
     nrows = math.ceil(len(ops) / ncols)
@@ -583,14 +584,15 @@ def plot_training(ex):
                Line2D([], [], color="tab:blue", lw=0.9, label="assisted time [%]"),
                Line2D([], [], color="black", ls=":", lw=0.7, label="new session")]
     fig.legend(handles=handles, loc="lower center", ncol=4)
-    fig.suptitle(f"{ex.name}: development of the learned aid during training (learned)")
+    fig.suptitle(f"{ex.name}: development of the learned aid during training ({condition})")
     fig.tight_layout(rect=(0, 0.06, 1, 1))
     return fig, f"{len(ops)} operators, {len(train)} training trials"
 
 
 PLOTS = [("tasks.png", plot_tasks), ("overall.png", plot_overall),
          ("trajectories.png", plot_trajectories), ("aided_trial.png", plot_aided_trial),
-         ("training.png", plot_training)]
+         ("training.png", plot_training),
+         ("training_fused.png", lambda ex: plot_training(ex, "fused"))]
 
 
 def main(argv):
