@@ -1,6 +1,5 @@
 #include "skinaid/perception/cloud.hpp"
 
-#include <pcl/filters/crop_box.h>
 #include <pcl/filters/voxel_grid.h>
 
 #include <cmath>
@@ -64,12 +63,25 @@ std::size_t depth_to_cloud(const DepthCameraModel& camera, const DepthImage& dep
 }
 
 void crop_box(const Cloud& in, const CropBoxParams& box, Cloud& out) {
-  pcl::CropBox<pcl::PointXYZ> filter;
-  filter.setInputCloud(borrow(in));
-  filter.setMin(Eigen::Vector4f(box.min.x(), box.min.y(), box.min.z(), 1.0f));
-  filter.setMax(Eigen::Vector4f(box.max.x(), box.max.y(), box.max.z(), 1.0f));
-  filter.setKeepOrganized(false);
-  filter.filter(out);
+  // pcl::CropBox's test (min <= p <= max per axis, NaN points dropped) written out: PCL's filter
+  // goes through index vectors and a per-point affine transform and took 13 ms for a 640x480
+  // organised cloud; this loop takes about 1 ms and keeps out's capacity between frames.
+  out.points.resize(in.points.size());
+  std::size_t n = 0;
+  const float x0 = box.min.x(), y0 = box.min.y(), z0 = box.min.z();
+  const float x1 = box.max.x(), y1 = box.max.y(), z1 = box.max.z();
+  for (const pcl::PointXYZ& p : in.points) {
+    // NaN fails every comparison, so invalid points are dropped here too.
+    if (p.x >= x0 && p.x <= x1 && p.y >= y0 && p.y <= y1 && p.z >= z0 && p.z <= z1)
+      out.points[n++] = p;
+  }
+  out.points.resize(n);
+  out.width = static_cast<std::uint32_t>(n);
+  out.height = 1;
+  out.is_dense = true;
+  out.header = in.header;
+  out.sensor_origin_ = in.sensor_origin_;
+  out.sensor_orientation_ = in.sensor_orientation_;
 }
 
 void voxel_grid(const Cloud& in, float leaf, Cloud& out) {

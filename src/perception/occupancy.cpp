@@ -319,11 +319,17 @@ bool DistanceField::update(const OccupancyGrid& grid) noexcept {
   const std::size_t ny = static_cast<std::size_t>(dims_.y());
   const std::size_t nz = static_cast<std::size_t>(dims_.z());
   occupied_count_ = 0;
+  bool changed = !computed_;
   for (std::size_t i = 0; i < d2_.size(); ++i) {
-    const bool o = grid.occupied(i);
-    occ_[i] = o ? 1 : 0;
-    occupied_count_ += o ? 1 : 0;
+    const std::uint8_t o = grid.occupied(i) ? 1 : 0;
+    changed |= occ_[i] != o;
+    occ_[i] = o;
+    occupied_count_ += o;
   }
+  computed_ = true;
+  // Same occupied set as at the last update (a static scene seen again): the field is unchanged.
+  if (!changed) return true;
+  ++recomputations_;
   if (occupied_count_ == 0) {
     std::fill(d2_.begin(), d2_.end(), kInf);
     return true;

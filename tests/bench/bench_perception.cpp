@@ -36,6 +36,8 @@
 #include "skinaid/model/robot_config.hpp"
 #include "skinaid/model/urdf_loader.hpp"
 #include "skinaid/perception/cloud.hpp"
+#include "skinaid/perception/depth_mapper.hpp"
+#include "skinaid/perception/depth_proximity.hpp"
 #include "skinaid/perception/occupancy.hpp"
 #include "skinaid/sim/depth_render.hpp"
 #include "skinaid/sim/geometry.hpp"
@@ -75,6 +77,7 @@ struct World {
   Eigen::AlignedBox3d box{Eigen::Vector3d(-0.8, -1.5, -0.1), Eigen::Vector3d(1.5, 1.2, 2.2)};
   OccupancyParams params;  // 2 cm
   Cloud cloud;
+  std::vector<Cloud> frames;  // the same view, four noise seeds (a static scene seen at 30 Hz)
   octomap::Pointcloud oct_cloud;
   std::unique_ptr<OccupancyGrid> grid;
   std::unique_ptr<DistanceField> field;
@@ -84,6 +87,11 @@ struct World {
   World() {
     DepthRenderer r(cam, geo, 1, /*noise=*/true);
     valid = depth_to_cloud(cam, r.render(wMc), wMc, cloud);
+    for (std::uint64_t seed = 11; seed < 15; ++seed) {
+      r.reseed(seed);
+      frames.emplace_back();
+      depth_to_cloud(cam, r.render(wMc), wMc, frames.back());
+    }
     for (const auto& p : cloud.points)
       if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))
         oct_cloud.push_back(p.x, p.y, p.z);
@@ -138,24 +146,95 @@ void BM_insert(benchmark::State& state) {
 }
 
 void BM_edt(benchmark::State& state) {
+  // The full transform every time: alternate between the map and a copy with one more occupied
+  // voxel, so update() never finds the occupied set unchanged.
   World& w = world();
-  for (auto _ : state) benchmark::DoNotOptimize(w.field->update(*w.grid));
+  OccupancyGrid other = *w.grid;
+  Cloud one;
+  one.points.push_back({0.3f, 0.0f, 1.0f});
+  other.insert(one, w.wMc.translation(), kMaxRange);
+  other.insert(one, w.wMc.translation(), kMaxRange);
+  bool flip = false;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(w.field->update(flip ? other : *w.grid));
+    flip = !flip;
+  }
 }
 
+// Frames of the same view with fresh noise, one after the other (the map's steady state).
 void BM_insert_edt(benchmark::State& state) {
   World& w = world();
+  std::size_t f = 0, recomputed = w.field->recomputations(), n = 0;
   for (auto _ : state) {
-    w.grid->insert(w.cloud, w.wMc.translation(), kMaxRange);
+    w.grid->insert(w.frames[f++ % w.frames.size()], w.wMc.translation(), kMaxRange);
     benchmark::DoNotOptimize(w.field->update(*w.grid));
+    ++n;
   }
+  state.counters["edt_share"] =
+      n ? static_cast<double>(w.field->recomputations() - recomputed) / static_cast<double>(n) : 0;
 }
 
 void BM_insert_disc_edt(benchmark::State& state) {
   World& w = world();
+  std::size_t f = 0;
   for (auto _ : state) {
-    w.grid->insert(w.cloud, w.wMc.translation(), kMaxRange, /*discretize=*/true);
+    w.grid->insert(w.frames[f++ % w.frames.size()], w.wMc.translation(), kMaxRange,
+                   /*discretize=*/true);
     benchmark::DoNotOptimize(w.field->update(*w.grid));
   }
+}
+
+// The whole pipeline (perception::DepthMapper::process: cloud, self-filter, crop, voxel grid,
+// map, distance field) on 640x480 depth images of the fridge with the arm in view, fresh noise
+// per frame.
+struct PipelineRig {
+  model::RobotConfig robot = model::load_robot_config(kCalib + "/robots/asibot5.yaml");
+  model::Model model = model::load_urdf_file(robot.urdf, robot.chain);
+  model::Data data{model};
+  std::vector<DepthImage> images;
+  PipelineRig(World& w) {
+    Eigen::VectorXd q(5);
+    q << 0, -0.84, 2.5, -0.09, 0;  // the experiments' rest pose
+    model::forward_kinematics(model, data, q);
+    RobotGeometry posed(model);
+    posed.update(data, w.scene.wMb);
+    DepthRenderer r(w.cam, w.geo, 21, /*noise=*/true);
+    for (int k = 0; k < 4; ++k) images.push_back(r.render(w.wMc, &posed));
+  }
+};
+
+// Depth proximity for every depth input of the experiment-1 skin (62 cones of 30 deg, 0.30 m) on
+// the map of the frame, arm at the rest pose in front of the fridge.
+void BM_depth_inputs(benchmark::State& state) {
+  World& w = world();
+  static PipelineRig rig(w);
+  static const skin::SkinLayout layout =
+      skin::with_depth_inputs(skin::load_layout(kCalib + "/skins/asibot5-exp1.yaml"), 30.0);
+  static DepthProximity dp(rig.model, layout, kCalib + "/sensors");
+  Eigen::VectorXd prox = Eigen::VectorXd::Zero(dp.proximity_size());
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(dp.update(rig.data, w.scene.wMb, *w.field, prox));
+  }
+  int seeing = 0;
+  for (std::size_t i = 0; i < dp.size(); ++i) seeing += std::isfinite(dp.distance(i)) ? 1 : 0;
+  state.counters["inputs"] = static_cast<double>(dp.size());
+  state.counters["seeing"] = seeing;
+}
+
+void BM_pipeline(benchmark::State& state) {
+  World& w = world();
+  static PipelineRig rig(w);
+  MapperParams mp;
+  mp.discretize = state.range(0) != 0;
+  DepthMapper mapper(w.cam, rig.model, w.box, mp);
+  std::size_t f = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(
+        mapper.process(rig.images[f++ % rig.images.size()], w.wMc, rig.data, w.scene.wMb));
+  }
+  state.counters["points"] = static_cast<double>(mapper.stats().points);
+  state.counters["edt_share"] =
+      static_cast<double>(mapper.field().recomputations()) / static_cast<double>(f);
 }
 
 void BM_octomap_disc(benchmark::State& state) {
@@ -274,6 +353,17 @@ int main(int argc, char** argv) {
       ->Iterations(1)
       ->Repetitions(5);
   benchmark::RegisterBenchmark("cone/exp1", BM_cone)->Unit(benchmark::kMicrosecond)->Repetitions(5);
+  benchmark::RegisterBenchmark("cone/depth_inputs", BM_depth_inputs)
+      ->Unit(benchmark::kMicrosecond)
+      ->Repetitions(5);
+  benchmark::RegisterBenchmark("pipeline/mapper", BM_pipeline)
+      ->Arg(0)
+      ->Unit(benchmark::kMillisecond)
+      ->Repetitions(5);
+  benchmark::RegisterBenchmark("pipeline/mapper_discretized", BM_pipeline)
+      ->Arg(1)
+      ->Unit(benchmark::kMillisecond)
+      ->Repetitions(5);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   Summary rep(isatty(STDOUT_FILENO) ? Summary::OO_ColorTabular : Summary::OO_Tabular);
@@ -317,6 +407,21 @@ int main(int argc, char** argv) {
     const double ms = rep.ns["cone/exp1"] / 1e6;
     std::printf("nearest_in_cone for all %zu exp-1 IR sensors: %.4f ms (target <= 0.5 ms: %s)\n",
                 w.sensors.size(), ms, ms <= 0.5 ? "met" : "NOT met");
+  }
+  if (rep.ns.count("cone/depth_inputs")) {
+    const double ms = rep.ns["cone/depth_inputs"] / 1e6;
+    std::printf(
+        "depth proximity for all 62 depth inputs of the exp-1 skin: %.4f ms (target <= "
+        "0.5 ms: %s)\n",
+        ms, ms <= 0.5 ? "met" : "NOT met");
+  }
+  for (const char* name : {"pipeline/mapper", "pipeline/mapper_discretized"}) {
+    if (!rep.ns.count(name)) continue;
+    const double ms = rep.ns[name] / 1e6;
+    std::printf(
+        "%s: one 640x480 frame through cloud, self-filter, crop, voxel grid, map and "
+        "distance field %.1f ms (target <= 15 ms: %s)\n",
+        name, ms, ms <= 15.0 ? "met" : "NOT met");
   }
   benchmark::Shutdown();
   return 0;

@@ -1,6 +1,7 @@
 #include "skinaid/perception/cloud.hpp"
 
 #include <gtest/gtest.h>
+#include <pcl/filters/crop_box.h>
 
 #include <cmath>
 #include <random>
@@ -143,6 +144,19 @@ TEST(Cloud, CropBoxKeepsExactlyThePointsInside) {
     EXPECT_LE(p.y, box.max.y());
     EXPECT_GE(p.z, box.min.z());
     EXPECT_LE(p.z, box.max.z());
+  }
+  // The same points, in the same order, as PCL's own CropBox.
+  pcl::CropBox<pcl::PointXYZ> peer;
+  peer.setInputCloud(Cloud::ConstPtr(&in, [](const Cloud*) {}));
+  peer.setMin(Eigen::Vector4f(box.min.x(), box.min.y(), box.min.z(), 1.0f));
+  peer.setMax(Eigen::Vector4f(box.max.x(), box.max.y(), box.max.z(), 1.0f));
+  Cloud expected;
+  peer.filter(expected);
+  ASSERT_EQ(out.size(), expected.size());
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    EXPECT_EQ(out.points[i].x, expected.points[i].x) << i;
+    EXPECT_EQ(out.points[i].y, expected.points[i].y) << i;
+    EXPECT_EQ(out.points[i].z, expected.points[i].z) << i;
   }
 }
 

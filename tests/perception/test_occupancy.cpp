@@ -429,3 +429,34 @@ TEST(Occupancy, DiscretizedInsertHasTheSameHits) {
   EXPECT_GE(double(free_both), 0.95 * double(free_exact));
   EXPECT_EQ(disc.state_at({1.0, 0.0, 0.1}), VoxelState::kFree);
 }
+
+TEST(DistanceField, RecomputesOnlyWhenTheOccupiedSetChanges) {
+  OccupancyParams p;
+  p.resolution = 0.1;
+  OccupancyGrid g(Eigen::AlignedBox3d(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1.0, 1.0, 1.0)), p);
+  DistanceField f(g);
+  ASSERT_TRUE(f.update(g));
+  EXPECT_EQ(f.recomputations(), 1u);  // the first update always computes
+  Cloud c;
+  c.points.push_back({0.85f, 0.55f, 0.55f});
+  g.insert(c, Eigen::Vector3d(0.05, 0.55, 0.55), 10.0);
+  ASSERT_TRUE(f.update(g));
+  EXPECT_EQ(f.recomputations(), 2u);
+  EXPECT_NEAR(f.distance(Eigen::Vector3d(0.55, 0.55, 0.55)), 0.3, 1e-9);
+  // The same frame again: more log-odds, the same occupied voxel, nothing to recompute.
+  g.insert(c, Eigen::Vector3d(0.05, 0.55, 0.55), 10.0);
+  ASSERT_TRUE(f.update(g));
+  EXPECT_EQ(f.recomputations(), 2u);
+  EXPECT_NEAR(f.distance(Eigen::Vector3d(0.55, 0.55, 0.55)), 0.3, 1e-9);
+  // A new obstacle nearer: recomputed, the distance follows.
+  c.points[0] = {0.75f, 0.55f, 0.55f};
+  g.insert(c, Eigen::Vector3d(0.05, 0.55, 0.55), 10.0);
+  ASSERT_TRUE(f.update(g));
+  EXPECT_EQ(f.recomputations(), 3u);
+  EXPECT_NEAR(f.distance(Eigen::Vector3d(0.55, 0.55, 0.55)), 0.2, 1e-9);
+  // Cleared to nothing: recomputed to +inf everywhere.
+  g.clear();
+  ASSERT_TRUE(f.update(g));
+  EXPECT_EQ(f.recomputations(), 4u);
+  EXPECT_EQ(f.distance(Eigen::Vector3d(0.55, 0.55, 0.55)), kInf);
+}

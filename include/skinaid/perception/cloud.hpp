@@ -36,8 +36,9 @@ struct CropBoxParams {
   Eigen::Vector3f max = Eigen::Vector3f::Constant(1.0f);   //!< upper corner [m]
 };
 
-//! Keep the points of `in` inside the box (pcl::CropBox). The output is unorganised and dense:
-//! NaN points are dropped. `in` and `out` must differ.
+//! Keep the points of `in` inside the box (pcl::CropBox's test, min <= p <= max on every axis,
+//! written as one pass). The output is unorganised and dense: NaN points are dropped. `in` and
+//! `out` must differ. Reusing `out` across frames avoids reallocation.
 void crop_box(const Cloud& in, const CropBoxParams& box, Cloud& out);
 
 //! Down-sample `in` to one point per occupied voxel of edge `leaf` [m] > 0, the centroid of the

@@ -175,8 +175,12 @@ class DistanceField {
   explicit DistanceField(const OccupancyGrid& grid);
 
   //! Recompute from the grid's current occupied voxels. `grid` must have the dims this field was
-  //! built for (otherwise nothing happens and false is returned).
+  //! built for (otherwise nothing happens and false is returned). The transform runs only when
+  //! the set of occupied voxels differs from the last update's (one pass over the grid decides;
+  //! a static scene seen again costs that pass only).
   bool update(const OccupancyGrid& grid) noexcept;
+  //! How many updates recomputed the transform (the others found the occupied set unchanged).
+  std::size_t recomputations() const noexcept { return recomputations_; }
 
   //! Distance [m] at the centre of the voxel containing p_w (nearest-voxel lookup): +inf outside
   //! the grid, for non-finite p_w, or when no voxel is occupied.
@@ -221,6 +225,8 @@ class DistanceField {
   std::vector<float> line_f_, line_d_, line_z_;
   std::vector<int> line_v_;
   std::size_t occupied_count_ = 0;
+  std::size_t recomputations_ = 0;
+  bool computed_ = false;  // update() ran at least once
 };
 
 //! Write the observed voxels of `grid` (occupied and free, with their log-odds; unknown voxels
