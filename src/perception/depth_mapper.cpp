@@ -8,8 +8,10 @@ namespace skinaid::perception {
 Diagnostics MapperParams::validate() const {
   Diagnostics d = occupancy.validate();
   const SourceLoc at{"depth mapper", 0, 0};
-  if (!(std::isfinite(leaf) && leaf > 0.0))
-    d.add(at, "leaf must be > 0 m, got " + std::to_string(leaf));
+  if (!(std::isfinite(leaf) && leaf >= 0.0))
+    d.add(at, "leaf must be >= 0 m, got " + std::to_string(leaf));
+  if (!(std::isfinite(window) && window >= 0.0))
+    d.add(at, "window must be >= 0 m, got " + std::to_string(window));
   if (!(std::isfinite(padding) && padding >= 0.0))
     d.add(at, "padding must be >= 0 m, got " + std::to_string(padding));
   return d;
@@ -53,12 +55,37 @@ Status DepthMapper::process(const DepthImage& depth, const Eigen::Isometry3d& wM
     cropped_.width = static_cast<std::uint32_t>(kept);
     cropped_.height = 1;
   }
-  voxel_grid(cropped_, static_cast<float>(params_.leaf), filtered_);
-  grid_.insert(filtered_, wMc.translation(), camera_.max_range, params_.discretize);
-  field_.update(grid_);
-  stats_.points = filtered_.size();
+  const Cloud* to_insert = &cropped_;
+  if (params_.leaf > 0.0) {
+    voxel_grid(cropped_, static_cast<float>(params_.leaf), filtered_);
+    to_insert = &filtered_;
+  }
+  grid_.insert(*to_insert, wMc.translation(), camera_.max_range, params_.discretize);
+  update_field();
+  stats_.points = to_insert->size();
   ++stats_.frames;
   return Status::kOk;
+}
+
+void DepthMapper::update_field() noexcept {
+  if (params_.window > 0.0) {
+    const Eigen::AlignedBox3d& b = robot_.bounds();
+    window_ =
+        Eigen::AlignedBox3d(b.min().array() - params_.window, b.max().array() + params_.window);
+    field_.update(grid_, window_);
+  } else {
+    field_.update(grid_);
+  }
+}
+
+bool DepthMapper::track(const model::Data& data, const Eigen::Isometry3d& wMb,
+                        double reach) noexcept {
+  if (!(params_.window > 0.0) || !robot_.update(data, wMb)) return false;
+  const Eigen::AlignedBox3d& b = robot_.bounds();
+  const Eigen::AlignedBox3d needed(b.min().array() - reach, b.max().array() + reach);
+  if (!window_.isEmpty() && window_.contains(needed)) return false;
+  update_field();
+  return true;
 }
 
 void DepthMapper::clear() {

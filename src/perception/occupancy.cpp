@@ -314,58 +314,117 @@ void DistanceField::pass(int n) noexcept {
 }
 
 bool DistanceField::update(const OccupancyGrid& grid) noexcept {
+  return update(grid, Eigen::AlignedBox3d());
+}
+
+bool DistanceField::update(const OccupancyGrid& grid, const Eigen::AlignedBox3d& window) noexcept {
   if (grid.dims() != dims_ || grid.size() != d2_.size()) return false;
   const std::size_t nx = static_cast<std::size_t>(dims_.x());
   const std::size_t ny = static_cast<std::size_t>(dims_.y());
-  const std::size_t nz = static_cast<std::size_t>(dims_.z());
-  occupied_count_ = 0;
-  bool changed = !computed_;
-  for (std::size_t i = 0; i < d2_.size(); ++i) {
-    const std::uint8_t o = grid.occupied(i) ? 1 : 0;
-    changed |= occ_[i] != o;
-    occ_[i] = o;
-    occupied_count_ += o;
+  // The voxel window [lo, hi) (the whole grid for an empty box).
+  Eigen::Vector3i lo = Eigen::Vector3i::Zero(), hi = dims_;
+  if (!window.isEmpty()) {
+    for (int a = 0; a < 3; ++a) {
+      const double l = std::floor(window.min()[a] * inv_res_) - kmin_[a];
+      const double h = std::floor(window.max()[a] * inv_res_) - kmin_[a] + 1.0;
+      lo[a] = static_cast<int>(std::clamp(l, 0.0, static_cast<double>(dims_[a])));
+      hi[a] = static_cast<int>(std::clamp(h, 0.0, static_cast<double>(dims_[a])));
+    }
   }
+  const bool moved = !computed_ || lo != lo_ || hi != hi_;
+  if (moved && computed_) {
+    // Forget the previous window: outside the window the field holds nothing.
+    for (int k = lo_.z(); k < hi_.z(); ++k)
+      for (int j = lo_.y(); j < hi_.y(); ++j) {
+        const std::size_t row =
+            nx * (static_cast<std::size_t>(j) + ny * static_cast<std::size_t>(k));
+        std::fill(
+            occ_.begin() + static_cast<std::ptrdiff_t>(row + static_cast<std::size_t>(lo_.x())),
+            occ_.begin() + static_cast<std::ptrdiff_t>(row + static_cast<std::size_t>(hi_.x())), 0);
+        std::fill(
+            d2_.begin() + static_cast<std::ptrdiff_t>(row + static_cast<std::size_t>(lo_.x())),
+            d2_.begin() + static_cast<std::ptrdiff_t>(row + static_cast<std::size_t>(hi_.x())),
+            kInf);
+      }
+  }
+  // Snapshot of the occupancy inside the window.
+  occupied_count_ = 0;
+  bool changed = moved;
+  for (int k = lo.z(); k < hi.z(); ++k)
+    for (int j = lo.y(); j < hi.y(); ++j) {
+      const std::size_t row = nx * (static_cast<std::size_t>(j) + ny * static_cast<std::size_t>(k));
+      for (std::size_t i = row + static_cast<std::size_t>(lo.x());
+           i < row + static_cast<std::size_t>(hi.x()); ++i) {
+        const std::uint8_t o = grid.occupied(i) ? 1 : 0;
+        changed |= occ_[i] != o;
+        occ_[i] = o;
+        occupied_count_ += o;
+      }
+    }
   computed_ = true;
-  // Same occupied set as at the last update (a static scene seen again): the field is unchanged.
+  lo_ = lo;
+  hi_ = hi;
+  // Same occupied set and window as at the last update (a static scene seen again): unchanged.
   if (!changed) return true;
   ++recomputations_;
-  if (occupied_count_ == 0) {
-    std::fill(d2_.begin(), d2_.end(), kInf);
+  if (occupied_count_ == 0 || (hi.array() <= lo.array()).any()) {
+    for (int k = lo.z(); k < hi.z(); ++k)
+      for (int j = lo.y(); j < hi.y(); ++j) {
+        const std::size_t row =
+            nx * (static_cast<std::size_t>(j) + ny * static_cast<std::size_t>(k));
+        std::fill(d2_.begin() + static_cast<std::ptrdiff_t>(row + static_cast<std::size_t>(lo.x())),
+                  d2_.begin() + static_cast<std::ptrdiff_t>(row + static_cast<std::size_t>(hi.x())),
+                  kInf);
+      }
     return true;
   }
-  // x lines (contiguous): on a binary image the 1D transform is the squared distance to the
-  // nearest occupied sample, two sweeps.
-  for (std::size_t line = 0; line < ny * nz; ++line) {
-    const std::uint8_t* o = occ_.data() + line * nx;
-    float* out = d2_.data() + line * nx;
-    float last = -kInf;
-    for (std::size_t i = 0; i < nx; ++i) {
-      if (o[i]) last = static_cast<float>(i);
-      out[i] = static_cast<float>(i) - last;  // +inf before the first occupied sample
-    }
-    float next = kInf;
-    for (std::size_t i = nx; i-- > 0;) {
-      if (o[i]) next = static_cast<float>(i);
-      const float m = std::min(out[i], next - static_cast<float>(i));
-      out[i] = m * m;
+  // x lines (contiguous) inside the window: on a binary image the 1D transform is the squared
+  // distance to the nearest occupied sample, two sweeps.
+  const std::size_t x0 = static_cast<std::size_t>(lo.x()), x1 = static_cast<std::size_t>(hi.x());
+  for (int k = lo.z(); k < hi.z(); ++k) {
+    for (int j = lo.y(); j < hi.y(); ++j) {
+      const std::size_t line = static_cast<std::size_t>(j) + ny * static_cast<std::size_t>(k);
+      const std::uint8_t* o = occ_.data() + line * nx;
+      float* out = d2_.data() + line * nx;
+      float last = -kInf;
+      for (std::size_t i = x0; i < x1; ++i) {
+        if (o[i]) last = static_cast<float>(i);
+        out[i] = static_cast<float>(i) - last;  // +inf before the first occupied sample
+      }
+      float next = kInf;
+      for (std::size_t i = x1; i-- > x0;) {
+        if (o[i]) next = static_cast<float>(i);
+        const float m = std::min(out[i], next - static_cast<float>(i));
+        out[i] = m * m;
+      }
     }
   }
   // y lines.
-  for (std::size_t k = 0; k < nz; ++k) {
-    for (std::size_t i = 0; i < nx; ++i) {
-      const std::size_t base = i + nx * ny * k;
-      for (std::size_t j = 0; j < ny; ++j) line_f_[j] = d2_[base + nx * j];
-      pass(static_cast<int>(ny));
-      for (std::size_t j = 0; j < ny; ++j) d2_[base + nx * j] = line_d_[j];
+  const int ylen = hi.y() - lo.y();
+  for (int k = lo.z(); k < hi.z(); ++k) {
+    for (std::size_t i = x0; i < x1; ++i) {
+      const std::size_t base =
+          i + nx * (static_cast<std::size_t>(lo.y()) + ny * static_cast<std::size_t>(k));
+      for (int j = 0; j < ylen; ++j)
+        line_f_[static_cast<std::size_t>(j)] = d2_[base + nx * static_cast<std::size_t>(j)];
+      pass(ylen);
+      for (int j = 0; j < ylen; ++j)
+        d2_[base + nx * static_cast<std::size_t>(j)] = line_d_[static_cast<std::size_t>(j)];
     }
   }
   // z lines.
   const std::size_t plane = nx * ny;
-  for (std::size_t base = 0; base < plane; ++base) {
-    for (std::size_t k = 0; k < nz; ++k) line_f_[k] = d2_[base + plane * k];
-    pass(static_cast<int>(nz));
-    for (std::size_t k = 0; k < nz; ++k) d2_[base + plane * k] = line_d_[k];
+  const int zlen = hi.z() - lo.z();
+  for (int j = lo.y(); j < hi.y(); ++j) {
+    for (std::size_t i = x0; i < x1; ++i) {
+      const std::size_t base =
+          i + nx * static_cast<std::size_t>(j) + plane * static_cast<std::size_t>(lo.z());
+      for (int k = 0; k < zlen; ++k)
+        line_f_[static_cast<std::size_t>(k)] = d2_[base + plane * static_cast<std::size_t>(k)];
+      pass(zlen);
+      for (int k = 0; k < zlen; ++k)
+        d2_[base + plane * static_cast<std::size_t>(k)] = line_d_[static_cast<std::size_t>(k)];
+    }
   }
   return true;
 }

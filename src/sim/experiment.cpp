@@ -112,7 +112,8 @@ Diagnostics ExperimentConfig::validate() const {
       d.add(at, "depth: give exactly one of scene_camera and link");
     if (!(depth.rate >= 0.0)) d.add(at, "depth.rate must be >= 0 Hz");
     if (!(depth.resolution > 0.0)) d.add(at, "depth.resolution must be > 0 m");
-    if (!(depth.leaf > 0.0)) d.add(at, "depth.leaf must be > 0 m");
+    if (!(depth.leaf >= 0.0)) d.add(at, "depth.leaf must be >= 0 m");
+    if (!(depth.window >= 0.0)) d.add(at, "depth.window must be >= 0 m");
     if (!(depth.padding >= 0.0)) d.add(at, "depth.padding must be >= 0 m");
     if (depth.decimate < 1) d.add(at, "depth.decimate must be >= 1");
     if (!(depth.fov_deg > 0.0 && depth.fov_deg < 180.0))
@@ -237,9 +238,10 @@ ExperimentConfig load_experiment_config(const std::string& path) {
   }
   if (const YAML::Node n = root["depth"]; n && r.expect_map(n, "experiment.depth")) {
     const std::string ctx = "experiment.depth";
-    r.reject_unknown_keys(n, ctx,
-                          {"camera", "scene_camera", "link", "lMc", "rate", "resolution", "leaf",
-                           "padding", "fov_deg", "noise", "discretize", "decimate", "aid"});
+    r.reject_unknown_keys(
+        n, ctx,
+        {"camera", "scene_camera", "link", "lMc", "rate", "resolution", "leaf", "padding",
+         "fov_deg", "noise", "discretize", "decimate", "window", "aid"});
     DepthConfig& d = c.depth;
     d.present = true;
     std::string rel;
@@ -268,6 +270,7 @@ ExperimentConfig load_experiment_config(const std::string& path) {
     r.read_optional(n, "noise", ctx, d.noise);
     r.read_optional(n, "discretize", ctx, d.discretize);
     r.read_optional(n, "decimate", ctx, d.decimate);
+    r.read_optional(n, "window", ctx, d.window);
     if (n["aid"] && r.read(n, "aid", ctx, rel)) d.aid = resolve_relative(path, rel);
   }
   if (const YAML::Node n = root["approach"]; n && r.expect_map(n, "experiment.approach")) {
@@ -636,6 +639,7 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
     d.params.noise = c.depth.noise;
     d.params.discretize = c.depth.discretize;
     d.params.decimate = c.depth.decimate;
+    d.params.window = c.depth.window;
     // Problems of the section are reported at the experiment file, like the loader's.
     Diagnostics problems;
     const Diagnostics own = d.params.validate();

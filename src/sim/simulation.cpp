@@ -132,6 +132,7 @@ perception::MapperParams mapper_params(const DepthParams& p) {
   m.leaf = p.leaf;
   m.padding = p.padding;
   m.discretize = p.discretize;
+  m.window = p.window;
   return m;
 }
 }  // namespace
@@ -177,6 +178,12 @@ void Simulation::enable_depth(const DepthParams& params) {
           ? std::max<std::size_t>(
                 1, static_cast<std::size_t>(std::llround(params_.control_rate / params.rate)))
           : 0;
+  depth_reach_ = std::max(0.30, 2.0 * distance_threshold_) + std::sqrt(3.0) * params.resolution;
+  if (params.window > 0.0 && params.window < depth_reach_)
+    throw ConfigError(SourceLoc{"depth", 0, 0},
+                      "depth window " + std::to_string(params.window) +
+                          " m is smaller than the farthest query from the arm (" +
+                          std::to_string(depth_reach_) + " m)");
   update_exclusion();
 }
 
@@ -266,7 +273,12 @@ Status Simulation::step(const model::Vector6& twist, const Eigen::Vector3d& styl
   if (mapper_ && depth_every_ > 0 && tick_ > 0 && tick_ % depth_every_ == 0) depth_frame();
   if (sensor_tick) {
     skin_->simulate_proximity(data_, prox_);
-    if (mapper_) depth_prox_->update(data_, scene_.wMb, mapper_->field(), prox_);
+    if (mapper_) {
+      // A windowed field follows the arm between frames (the depth inputs reach 0.30 m plus the
+      // cone dilation; the clearance 2 d_0).
+      mapper_->track(data_, scene_.wMb, depth_reach_);
+      depth_prox_->update(data_, scene_.wMb, mapper_->field(), prox_);
+    }
   }
   aid::AidInput in{q_, twist, taxels_, prox_};
   in.dt = dt;

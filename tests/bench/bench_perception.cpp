@@ -226,6 +226,10 @@ void BM_pipeline(benchmark::State& state) {
   static PipelineRig rig(w);
   MapperParams mp;
   mp.discretize = state.range(0) != 0;
+  if (state.range(0) == 2) {  // the fast configuration: no PCL voxel grid, windowed field
+    mp.leaf = 0.0;
+    mp.window = 0.4;
+  }
   DepthMapper mapper(w.cam, rig.model, w.box, mp);
   std::size_t f = 0;
   for (auto _ : state) {
@@ -364,6 +368,10 @@ int main(int argc, char** argv) {
       ->Arg(1)
       ->Unit(benchmark::kMillisecond)
       ->Repetitions(5);
+  benchmark::RegisterBenchmark("pipeline/mapper_fast", BM_pipeline)
+      ->Arg(2)
+      ->Unit(benchmark::kMillisecond)
+      ->Repetitions(5);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   Summary rep(isatty(STDOUT_FILENO) ? Summary::OO_ColorTabular : Summary::OO_Tabular);
@@ -415,7 +423,8 @@ int main(int argc, char** argv) {
         "0.5 ms: %s)\n",
         ms, ms <= 0.5 ? "met" : "NOT met");
   }
-  for (const char* name : {"pipeline/mapper", "pipeline/mapper_discretized"}) {
+  for (const char* name :
+       {"pipeline/mapper", "pipeline/mapper_discretized", "pipeline/mapper_fast"}) {
     if (!rep.ns.count(name)) continue;
     const double ms = rep.ns[name] / 1e6;
     std::printf(

@@ -171,6 +171,9 @@ TEST(DepthProximity, NothingObservedMeansNoInputAndBadCallsAreRefused) {
                             calib("sensors"));
   EXPECT_EQ(none.size(), 0u);
   MapperParams bad_params;
-  bad_params.leaf = 0.0;
+  bad_params.leaf = -0.01;
+  EXPECT_THROW(DepthMapper(rig.cam, rig.model, rig.box(), bad_params), ConfigError);
+  bad_params.leaf = 0.0;  // allowed: no voxel grid
+  bad_params.window = std::nan("");
   EXPECT_THROW(DepthMapper(rig.cam, rig.model, rig.box(), bad_params), ConfigError);
 }

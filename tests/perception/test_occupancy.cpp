@@ -460,3 +460,52 @@ TEST(DistanceField, RecomputesOnlyWhenTheOccupiedSetChanges) {
   EXPECT_EQ(f.recomputations(), 4u);
   EXPECT_EQ(f.distance(Eigen::Vector3d(0.55, 0.55, 0.55)), kInf);
 }
+
+TEST(DistanceField, WindowedFieldIsExactUpToItsMarginAndEmptyOutside) {
+  OccupancyParams p;
+  p.resolution = 0.05;
+  OccupancyGrid g(Eigen::AlignedBox3d(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(2.0, 1.5, 1.0)), p);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<float> ux(0.f, 2.0f), uy(0.f, 1.5f), uz(0.f, 1.0f);
+  Cloud c;
+  for (int n = 0; n < 60; ++n) c.points.push_back({ux(rng), uy(rng), uz(rng)});
+  g.insert(c, Eigen::Vector3d(1.0, 0.75, 0.5), 10.0);
+  DistanceField full(g), win(g);
+  ASSERT_TRUE(full.update(g));
+  const Eigen::AlignedBox3d inner(Eigen::Vector3d(0.6, 0.4, 0.3), Eigen::Vector3d(1.2, 0.9, 0.6));
+  const double margin = 0.3;
+  const Eigen::AlignedBox3d window(inner.min().array() - margin, inner.max().array() + margin);
+  ASSERT_TRUE(win.update(g, window));
+  int exact = 0;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    const Eigen::Vector3d x = g.centre(i);
+    // The window covers every voxel the box touches: voxels whose centre is more than half a
+    // voxel outside it hold nothing.
+    const Eigen::AlignedBox3d touched(window.min().array() - 0.5 * p.resolution - 1e-6,
+                                      window.max().array() + 0.5 * p.resolution + 1e-6);
+    if (!touched.contains(x)) {
+      EXPECT_EQ(win.distance(i), kInf) << i;
+      continue;
+    }
+    EXPECT_GE(win.distance(i), full.distance(i) - 1e-9) << i;  // never nearer than the truth
+    if (inner.contains(x) && full.distance(i) <= margin) {
+      EXPECT_NEAR(win.distance(i), full.distance(i), 1e-9) << i;
+      ++exact;
+    }
+  }
+  EXPECT_GT(exact, 20);
+  // Cones from inside the inner box agree with the full field up to the margin.
+  const double hd = full.half_voxel_diagonal();
+  std::uniform_real_distribution<double> ix(0.6, 1.2), iy(0.4, 0.9), iz(0.3, 0.6), un(-1, 1);
+  for (int n = 0; n < 300; ++n) {
+    const Eigen::Vector3d o(ix(rng), iy(rng), iz(rng)), d(un(rng), un(rng), un(rng));
+    if (d.norm() < 0.1) continue;
+    EXPECT_EQ(win.nearest_in_cone(o, d, 0.4, margin - hd, hd),
+              full.nearest_in_cone(o, d, 0.4, margin - hd, hd))
+        << n;
+  }
+  // Moving the window forgets the old one.
+  const Eigen::AlignedBox3d other(Eigen::Vector3d(1.5, 1.0, 0.0), Eigen::Vector3d(2.0, 1.5, 1.0));
+  ASSERT_TRUE(win.update(g, other));
+  EXPECT_EQ(win.distance(Eigen::Vector3d(0.9, 0.65, 0.45)), kInf);
+}

@@ -284,3 +284,54 @@ TEST(Simulation, DepthSetupErrorsAreRefused) {
   sim.set_distance_source(DistanceSource::kDepth);
   EXPECT_EQ(sim.distance_source(), DistanceSource::kDepth);
 }
+
+TEST(Simulation, WindowedDepthFieldGivesTheSameDepthInputsAsTheWholeMap) {
+  // The distance-field window follows the arm (DepthMapper::track): the depth inputs read the
+  // same as with the field over the whole map, tick by tick, while the arm swings far from
+  // where the map was built.
+  Rig rig;
+  Scene scene = wall_scene();
+  scene.cameras["side"] = look_at({-0.4, -0.9, 1.4}, {0.2, 0.0, 0.8});
+  const skin::SkinLayout layout = skin::with_depth_inputs(rig.layout, 30.0);
+  const aid::AidParams fused = aid::load_aid_params(calib("aid/fused-exp1.yaml"));
+  SimulationParams p = fast();
+  p.sensors.noise = false;
+  DepthParams dp;
+  dp.camera = perception::load_camera_model(calib("cameras/kinect-v1.yaml"));
+  dp.mount.scene_camera = "side";
+  dp.decimate = 2;
+  Simulation whole(scene, rig.model, rig.robot, layout, fused, calib("sensors"), p);
+  whole.enable_depth(dp);
+  dp.window = 0.4;
+  Simulation windowed(scene, rig.model, rig.robot, layout, fused, calib("sensors"), p);
+  windowed.enable_depth(dp);
+  dp.window = 0.2;  // smaller than the depth inputs' reach
+  Simulation too_small(scene, rig.model, rig.robot, layout, fused, calib("sensors"), p);
+  EXPECT_THROW(too_small.enable_depth(dp), ConfigError);
+  // The map (and the first window) from the arm bent down to the right (tip near y = -0.95 m).
+  const Eigen::VectorXd start = (Eigen::VectorXd(5) << -1.5, 1.0, 0.9, 0.0, 0.0).finished();
+  whole.reset(start, 4);
+  windowed.reset(start, 4);
+  model::Vector6 twist = model::Vector6::Zero();
+  int seeing = 0, seeing_after = 0;
+  for (int k = 0; k < 1000; ++k) {
+    if (k == 300) {
+      // Jump the arm to the left, its tip beside the wall near y = +0.56 m, well outside the
+      // first window: the window must move with it.
+      const Eigen::VectorXd q = (Eigen::VectorXd(5) << 1.2, 0.5, 0.5, 0.0, 0.0).finished();
+      whole.set_q(q);
+      windowed.set_q(q);
+    }
+    ASSERT_EQ(whole.step(twist, Eigen::Vector3d::Zero(), AidMode::kOff), Status::kOk);
+    ASSERT_EQ(windowed.step(twist, Eigen::Vector3d::Zero(), AidMode::kOff), Status::kOk);
+    ASSERT_TRUE(whole.q().isApprox(windowed.q()));
+    for (std::size_t i = 0; i < whole.depth_inputs().size(); ++i) {
+      const int j = whole.depth_inputs().index(i);
+      ASSERT_EQ(whole.proximity()[j], windowed.proximity()[j]) << "tick " << k << " input " << i;
+      seeing += whole.proximity()[j] > 0.0 ? 1 : 0;
+      if (k >= 300) seeing_after += whole.proximity()[j] > 0.0 ? 1 : 0;
+    }
+  }
+  EXPECT_GT(seeing, 100);
+  EXPECT_GT(seeing_after, 50);
+}

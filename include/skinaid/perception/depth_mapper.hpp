@@ -27,10 +27,17 @@
 namespace skinaid::perception {
 
 struct MapperParams {
-  OccupancyParams occupancy;                     //!< map resolution [m] and update probabilities
-  double leaf = 0.01;                            //!< voxel-grid filter leaf [m], > 0
+  OccupancyParams occupancy;  //!< map resolution [m] and update probabilities
+  //! Voxel-grid filter leaf [m], >= 0; 0: no PCL voxel grid (with `discretize`, the map's own
+  //! one-ray-per-endpoint-voxel insert is then the voxel filter, at the map resolution).
+  double leaf = 0.01;
   double padding = SelfFilter::kDefaultPadding;  //!< self-filter padding [m], >= 0
   bool discretize = false;  //!< one ray per endpoint voxel (OccupancyGrid::insert), faster
+  //! Distance-field window [m], >= 0: compute the field only within the robot's bounds grown by
+  //! this (exact there for distances up to it, DistanceField::update with a window); 0: the whole
+  //! grid. Queries near the arm (depth inputs up to 0.30 m, clearance) need window >= their
+  //! range plus a voxel diagonal.
+  double window = 0.0;
   //! Every problem at once, each message naming the field.
   Diagnostics validate() const;
 };
@@ -58,6 +65,13 @@ class DepthMapper {
   Status process(const DepthImage& depth, const Eigen::Isometry3d& wMc, const model::Data& data,
                  const Eigen::Isometry3d& wMb);
 
+  //! With a distance-field window: keep the field valid while the robot moves between frames.
+  //! When the robot at `data` (base at wMb), grown by `reach` [m] (the farthest query from its
+  //! surface), is no longer inside the field's window, the field is recomputed for a window
+  //! around the robot's new bounds (no new frame). Returns whether it recomputed; a no-op
+  //! without a window. Allocation-free.
+  bool track(const model::Data& data, const Eigen::Isometry3d& wMb, double reach) noexcept;
+
   //! Forget the map (every voxel unknown, distances +inf).
   void clear();
   //! Drop the points inside this world box [m] before the map update (an object the map must not
@@ -71,7 +85,8 @@ class DepthMapper {
   const MapperStats& stats() const noexcept { return stats_; }
   //! The last frame's world-frame organised cloud after the self-filter.
   const Cloud& organised() const noexcept { return organised_; }
-  //! The last frame's points as inserted (cropped, voxel-filtered).
+  //! The last frame's voxel-filtered points (empty when leaf is 0: then the cropped points were
+  //! inserted).
   const Cloud& filtered() const noexcept { return filtered_; }
 
  private:
@@ -83,6 +98,8 @@ class DepthMapper {
   DistanceField field_;
   CropBoxParams crop_;
   Eigen::AlignedBox3d exclusion_;  // empty: none
+  Eigen::AlignedBox3d window_;     // the field's current window (empty: whole grid)
+  void update_field() noexcept;
   Cloud organised_, cropped_, filtered_;
   MapperStats stats_;
 };

@@ -179,6 +179,14 @@ class DistanceField {
   //! the set of occupied voxels differs from the last update's (one pass over the grid decides;
   //! a static scene seen again costs that pass only).
   bool update(const OccupancyGrid& grid) noexcept;
+  //! Windowed update: the transform over the voxels `window_w` touches (world box [m], clipped to
+  //! the grid; an empty box means the whole grid) from the occupied voxels inside it; outside the
+  //! window the field holds nothing (distances +inf, nothing occupied for nearest_in_cone, not
+  //! counted in occupied_count). Exact inside the window for distances up to the window's
+  //! margin: a voxel at least m inside the window gets its true distance whenever that is <= m
+  //! (nearer obstacles lie in the window). Use a window = the robot's bounds grown by the largest
+  //! query distance (depth inputs, clearance) plus a voxel diagonal. Cost scales with the window.
+  bool update(const OccupancyGrid& grid, const Eigen::AlignedBox3d& window_w) noexcept;
   //! How many updates recomputed the transform (the others found the occupied set unchanged).
   std::size_t recomputations() const noexcept { return recomputations_; }
 
@@ -227,6 +235,7 @@ class DistanceField {
   std::size_t occupied_count_ = 0;
   std::size_t recomputations_ = 0;
   bool computed_ = false;  // update() ran at least once
+  Eigen::Vector3i lo_ = Eigen::Vector3i::Zero(), hi_ = Eigen::Vector3i::Zero();  // last window
 };
 
 //! Write the observed voxels of `grid` (occupied and free, with their log-odds; unknown voxels

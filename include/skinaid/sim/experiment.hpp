@@ -78,6 +78,7 @@ struct DepthConfig {
   bool noise = true;         //!< camera noise and dropouts
   bool discretize = false;   //!< one ray per endpoint voxel in the map update
   int decimate = 1;          //!< every n-th pixel (perception::decimated)
+  double window = 0.0;       //!< distance-field window around the robot [m] (0: whole map)
   std::string aid;           //!< aid parameters of `fused` (resolved path; empty: the main aid)
 };
 

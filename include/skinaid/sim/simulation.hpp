@@ -132,6 +132,11 @@ struct DepthParams {
   double padding = 0.02;     //!< self-filter padding [m], >= 0
   bool discretize = false;   //!< one ray per endpoint voxel in the map update (faster)
   int decimate = 1;          //!< render and process every n-th pixel (perception::decimated)
+  //! Distance field only within the robot's bounds grown by this [m] (0: the whole map, the
+  //! default). Must exceed the farthest query from the arm (0.30 m plus a voxel diagonal); the
+  //! field is recomputed when the arm leaves the window between frames (DepthMapper::track), so
+  //! a window pays off with map updates at a rate, not with rate 0.
+  double window = 0.0;
   //! Map updates during a trial [Hz], >= 0 and <= camera.rate; 0: one frame at reset() only
   //! (a static scene seen once from the rest pose).
   double rate = 0.0;
@@ -250,6 +255,7 @@ class Simulation {
   Eigen::Isometry3d wMc_ = Eigen::Isometry3d::Identity();
   std::unique_ptr<perception::RobotGeometry> robot_pose_;  // the robot as the renderer sees it
   std::size_t depth_every_ = 0;  // ticks between map updates, 0: at reset only
+  double depth_reach_ = 0.35;    // farthest query from the arm [m]
   void depth_frame() noexcept;
   void update_exclusion() noexcept;
 };
