@@ -203,6 +203,8 @@ struct PipelineRig {
   }
 };
 
+int g_depth_inputs = 0;  // reported in the summary
+
 // Depth proximity for every depth input of the experiment-1 skin (62 cones of 30 deg, 0.30 m) on
 // the map of the frame, arm at the rest pose in front of the fridge.
 void BM_depth_inputs(benchmark::State& state) {
@@ -217,6 +219,7 @@ void BM_depth_inputs(benchmark::State& state) {
   }
   int seeing = 0;
   for (std::size_t i = 0; i < dp.size(); ++i) seeing += std::isfinite(dp.distance(i)) ? 1 : 0;
+  g_depth_inputs = static_cast<int>(dp.size());
   state.counters["inputs"] = static_cast<double>(dp.size());
   state.counters["seeing"] = seeing;
 }
@@ -419,9 +422,9 @@ int main(int argc, char** argv) {
   if (rep.ns.count("cone/depth_inputs")) {
     const double ms = rep.ns["cone/depth_inputs"] / 1e6;
     std::printf(
-        "depth proximity for all 62 depth inputs of the exp-1 skin: %.4f ms (target <= "
+        "depth proximity for all %d depth inputs of the exp-1 skin: %.4f ms (target <= "
         "0.5 ms: %s)\n",
-        ms, ms <= 0.5 ? "met" : "NOT met");
+        g_depth_inputs, ms, ms <= 0.5 ? "met" : "NOT met");
   }
   for (const char* name :
        {"pipeline/mapper", "pipeline/mapper_discretized", "pipeline/mapper_fast"}) {
