@@ -57,6 +57,16 @@ skinaid_add_module(arm
   PUBLIC_DEPS skinaid::aid ${VISP_LIBRARIES})
 target_include_directories(skinaid_arm SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})
 
+# vision: AprilTag detection and pose (ViSP detection), simulated grey images of the scene with
+# tags (ViSP's vpImageSimulator), ViSP camera files. libapriltag gives the tag textures.
+find_package(VISP REQUIRED COMPONENTS visp_core visp_detection visp_robot visp_vision)
+pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET GLOBAL apriltag)
+skinaid_add_module(vision
+  SOURCES vision/tags.cpp vision/camera_sim.cpp
+  PUBLIC_DEPS skinaid::arm skinaid::sim ${VISP_LIBRARIES}
+  PRIVATE_DEPS PkgConfig::APRILTAG)
+target_include_directories(skinaid_vision SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})
+
 # hw: device drivers. Kinect v1 through the real libfreenect C API (headers in /usr/include on
 # Debian), plus a writer of fakenect recordings; libfreenect is private (kinect.hpp does not
 # include it). Tests replay through Debian's fakenect libfreenect.so (tests/hw).

@@ -1,0 +1,135 @@
+// AprilTag detection and pose on a 640x480 simulated image (issue 7 target: <= 20 ms median),
+// through skinaid::vision::TagDetector (ViSP's vpDetectorAprilTag) and, as the peer in the same
+// run, libapriltag's own apriltag_detector_detect (detection only, no pose) on the same pixels.
+#include <benchmark/benchmark.h>
+
+#include <apriltag/apriltag.h>
+#include <apriltag/tag36h11.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <map>
+#include <string>
+
+#include "skinaid/vision/camera_sim.hpp"
+#include "skinaid/vision/tags.hpp"
+
+using namespace skinaid;
+using namespace skinaid::vision;
+
+namespace {
+
+const std::string kCalib = SKINAID_CALIB_DIR;
+const std::string kScene = std::string(SKINAID_SOURCE_DIR) + "/scenes/fridge/scene.yaml";
+
+// The fridge with a 3 cm tag on every can, seen by the hand camera 0.35 m in front of can 3.
+struct Frame {
+  sim::Scene scene = sim::load_scene(kScene);
+  sim::SceneGeometry geo{scene};
+  vpCameraParameters cam = load_visp_camera(kCalib + "/cameras/hand-rgb.xml", "hand_rgb", 640, 480);
+  vpImage<unsigned char> image;
+  std::size_t tags = 0;
+  Frame() {
+    std::vector<PlacedTag> placed;
+    for (const auto& o : scene.objects)
+      if (o.target_id >= 1) placed.push_back(tag_on_can(o, o.target_id, 0.03));
+    tags = placed.size();
+    const sim::SceneObject* can = scene.target(3);
+    const Eigen::Vector3d a = can->wMpregrasp.linear().col(0);
+    Eigen::Isometry3d wMc = Eigen::Isometry3d::Identity();
+    wMc.linear().col(2) = a;
+    const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
+    wMc.linear().col(1) = (down - down.dot(a) * a).normalized();
+    wMc.linear().col(0) = wMc.linear().col(1).cross(a);
+    wMc.translation() = can->wMo.translation() - 0.35 * a;
+    ImageSimulator sim(geo, cam, ImageSimParams{}, placed);
+    image = sim.render(wMc);
+  }
+};
+
+Frame& frame() {
+  static Frame f;
+  return f;
+}
+
+int g_found_ours = 0, g_found_peer = 0;
+
+void BM_visp(benchmark::State& state) {
+  Frame& f = frame();
+  TagDetectorParams p;
+  p.default_size = 0.03;
+  p.quad_decimate = static_cast<float>(state.range(0));
+  p.threads = static_cast<int>(state.range(1));
+  TagDetector det(p);
+  std::vector<TagObservation> seen;
+  for (auto _ : state) benchmark::DoNotOptimize(det.detect(f.image, f.cam, seen));
+  g_found_ours = static_cast<int>(seen.size());
+  state.counters["tags"] = static_cast<double>(seen.size());
+}
+
+void BM_apriltag(benchmark::State& state) {
+  Frame& f = frame();
+  apriltag_family_t* fam = tag36h11_create();
+  apriltag_detector_t* td = apriltag_detector_create();
+  apriltag_detector_add_family_bits(td, fam, 2);
+  td->quad_decimate = static_cast<float>(state.range(0));
+  td->nthreads = static_cast<int>(state.range(1));
+  image_u8_t im{static_cast<int32_t>(f.image.getWidth()), static_cast<int32_t>(f.image.getHeight()),
+                static_cast<int32_t>(f.image.getWidth()), f.image.bitmap};
+  int n = 0;
+  for (auto _ : state) {
+    zarray_t* dets = apriltag_detector_detect(td, &im);
+    n = zarray_size(dets);
+    apriltag_detections_destroy(dets);
+  }
+  g_found_peer = n;
+  state.counters["tags"] = n;
+  apriltag_detector_destroy(td);
+  tag36h11_destroy(fam);
+}
+
+class Summary : public benchmark::ConsoleReporter {
+ public:
+  using ConsoleReporter::ConsoleReporter;
+  std::map<std::string, double> ms;
+  void ReportRuns(const std::vector<Run>& reports) override {
+    ConsoleReporter::ReportRuns(reports);
+    for (const Run& r : reports)
+      if (r.run_type == Run::RT_Aggregate && r.aggregate_name == "median")
+        ms[r.run_name.function_name + "/" + r.run_name.args] = r.GetAdjustedRealTime();  // [ms]
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  frame();
+  // Args: quad decimation, threads. The defaults of TagDetectorParams are {2, 1}.
+  for (auto* b : {benchmark::RegisterBenchmark("tags/visp_detect_and_pose", BM_visp),
+                  benchmark::RegisterBenchmark("tags/apriltag_detect", BM_apriltag)})
+    b->Args({2, 1})->Args({1, 1})->Args({2, 2})->Unit(benchmark::kMillisecond)->Repetitions(5);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  Summary rep(isatty(STDOUT_FILENO) ? Summary::OO_ColorTabular : Summary::OO_Tabular);
+  benchmark::RunSpecifiedBenchmarks(&rep);
+  std::printf(
+      "\nsummary:\nframe: fridge, hand camera 640x480 0.35 m before can 3, %zu tags of 3 cm\n",
+      frame().tags);
+  for (const char* args : {"2/1", "1/1", "2/2"}) {
+    const std::string ours_key = std::string("tags/visp_detect_and_pose/") + args;
+    const std::string peer_key = std::string("tags/apriltag_detect/") + args;
+    if (!rep.ms.count(ours_key)) continue;
+    const double ours = rep.ms[ours_key];
+    std::printf(
+        "decimate/threads %s: AprilTag detection + pose (ViSP) %.2f ms median (target <= "
+        "20 ms: %s)",
+        args, ours, ours <= 20.0 ? "met" : "NOT met");
+    if (rep.ms.count(peer_key))
+      std::printf("; libapriltag detection alone %.2f ms, ratio %.2f", rep.ms[peer_key],
+                  ours / rep.ms[peer_key]);
+    std::printf("\n");
+  }
+  std::printf("tags found (last run): ViSP %d, libapriltag %d\n", g_found_ours, g_found_peer);
+  benchmark::Shutdown();
+  return 0;
+}
