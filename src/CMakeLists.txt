@@ -62,7 +62,7 @@ target_include_directories(skinaid_arm SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})
 find_package(VISP REQUIRED COMPONENTS visp_core visp_detection visp_robot visp_vision)
 pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET GLOBAL apriltag)
 skinaid_add_module(vision
-  SOURCES vision/tags.cpp vision/camera_sim.cpp
+  SOURCES vision/tags.cpp vision/camera_sim.cpp vision/calibration.cpp
   PUBLIC_DEPS skinaid::arm skinaid::sim ${VISP_LIBRARIES}
   PRIVATE_DEPS PkgConfig::APRILTAG)
 target_include_directories(skinaid_vision SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})

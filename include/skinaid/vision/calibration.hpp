@@ -1,0 +1,78 @@
+#pragma once
+//! \file calibration.hpp
+//! Camera calibration from AprilTag boards (issue 7): a planar board of 36h11 tags, its
+//! observation in an image, the board pose (ViSP vpPose), the intrinsics from several views
+//! (ViSP vpCalibration, virtual visual servoing, no distortion) and the eye-in-hand hand-eye
+//! transform from robot and board poses (ViSP vpHandEyeCalibration, Tsai-Lenz then refinement).
+//! Setup code: allocates, throws ConfigError for bad data (too few views or points, degenerate
+//! motions), each message saying what was expected.
+//!
+//! Frames: board `o` (origin at the board's centre, x right, y up, z out of the face, like a
+//! tag), camera `c`, end effector `e`, robot base `b`. Units: metres, pixels, radians.
+
+#include <visp3/core/vpCameraParameters.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
+#include <vector>
+
+#include "skinaid/vision/camera_sim.hpp"
+#include "skinaid/vision/tags.hpp"
+
+namespace skinaid::vision {
+
+//! A rows x cols grid of tags with ids first_id, first_id + 1, ... row by row from the top left,
+//! black squares of `size` [m] at a pitch of `pitch` [m] (> the texture edge, 1.25 size), in the
+//! board frame (PlacedTag::wMt is then oMt).
+struct TagBoard {
+  int rows = 3, cols = 4, first_id = 100;
+  double size = 0.04, pitch = 0.06;
+  std::vector<PlacedTag> tags() const;
+  //! The board's tags placed in the world at board pose wMo.
+  std::vector<PlacedTag> placed(const Eigen::Isometry3d& wMo) const;
+};
+
+//! Board points seen in one image: corners of the board's tags in the board frame and where
+//! they were detected.
+struct BoardView {
+  std::vector<Eigen::Vector3d> points_o;  //!< [m]
+  std::vector<Eigen::Vector2d> pixels;    //!< [px]
+  int tags = 0;                           //!< board tags found
+};
+
+//! Match detections to the board (ids in the board's range); the corners of each found tag in
+//! the detector's order, with their board-frame positions.
+BoardView observe_board(const TagBoard& board, const std::vector<TagObservation>& seen);
+
+//! Board pose cMo from one view (vpPose, Dementhon then virtual visual servoing).
+//! Throws ConfigError for fewer than 4 points.
+Eigen::Isometry3d board_pose(const BoardView& view, const vpCameraParameters& cam);
+
+struct IntrinsicsResult {
+  vpCameraParameters cam;
+  double rms_px = 0.0;  //!< RMS reprojection error over every point of every view [px]
+  int views = 0, points = 0;
+};
+
+//! Intrinsics (px, py, u0, v0; no distortion) from >= 3 views of the board starting from
+//! `guess`. Throws ConfigError for fewer than 3 views with >= 8 points each, or when ViSP's
+//! estimation fails.
+IntrinsicsResult calibrate_intrinsics(const std::vector<BoardView>& views,
+                                      const vpCameraParameters& guess);
+
+struct HandEyeResult {
+  Eigen::Isometry3d eMc = Eigen::Isometry3d::Identity();
+  //! Spread of the implied board pose in the base, b_M_e e_M_c c_M_o, over the views: RMS
+  //! translation [m] and rotation [rad] about their mean (0 for perfect data).
+  double residual_m = 0.0, residual_rad = 0.0;
+};
+
+//! Eye-in-hand: the camera on the end effector, the board fixed in the world; from the
+//! end-effector poses bMe_i and the board poses cMo_i of the same instants. Throws ConfigError
+//! for fewer than 3 pairs, different counts, or motions whose rotations span fewer than two
+//! axes (the hand-eye rotation is then unobservable).
+HandEyeResult calibrate_eye_in_hand(const std::vector<Eigen::Isometry3d>& bMe,
+                                    const std::vector<Eigen::Isometry3d>& cMo);
+
+}  // namespace skinaid::vision

@@ -1,0 +1,167 @@
+#include "skinaid/vision/calibration.hpp"
+
+#include <visp3/core/vpHomogeneousMatrix.h>
+#include <visp3/vision/vpCalibration.h>
+#include <visp3/vision/vpHandEyeCalibration.h>
+#include <visp3/vision/vpPose.h>
+
+#include <cmath>
+#include <string>
+
+#include "skinaid/arm/visp_eigen.hpp"
+#include "skinaid/core/diagnostics.hpp"
+
+namespace skinaid::vision {
+
+namespace {
+
+ConfigError calib_error(const std::string& what) {
+  return ConfigError(SourceLoc{"calibration", 0, 0}, what);
+}
+
+// Corners of a tag's black square in its frame, in the order the detector reports them
+// (checked by reprojection in TagDetector: bottom-left, bottom-right, top-right, top-left).
+std::array<Eigen::Vector3d, 4> square(double size) {
+  const double h = 0.5 * size;
+  return {Eigen::Vector3d(-h, -h, 0), Eigen::Vector3d(h, -h, 0), Eigen::Vector3d(h, h, 0),
+          Eigen::Vector3d(-h, h, 0)};
+}
+
+}  // namespace
+
+std::vector<PlacedTag> TagBoard::tags() const {
+  std::vector<PlacedTag> out;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      PlacedTag t;
+      t.id = first_id + r * cols + c;
+      t.size = size;
+      t.wMt.translation() =
+          Eigen::Vector3d((c - 0.5 * (cols - 1)) * pitch, (0.5 * (rows - 1) - r) * pitch, 0.0);
+      out.push_back(t);
+    }
+  return out;
+}
+
+std::vector<PlacedTag> TagBoard::placed(const Eigen::Isometry3d& wMo) const {
+  std::vector<PlacedTag> out = tags();
+  for (PlacedTag& t : out) t.wMt = wMo * t.wMt;
+  return out;
+}
+
+BoardView observe_board(const TagBoard& board, const std::vector<TagObservation>& seen) {
+  BoardView v;
+  const std::vector<PlacedTag> tags = board.tags();
+  for (const TagObservation& o : seen) {
+    const int k = o.id - board.first_id;
+    if (k < 0 || k >= static_cast<int>(tags.size())) continue;
+    const auto sq = square(board.size);
+    for (std::size_t i = 0; i < 4; ++i) {
+      v.points_o.push_back(tags[static_cast<std::size_t>(k)].wMt * sq[i]);
+      v.pixels.push_back(o.corners[i]);
+    }
+    ++v.tags;
+  }
+  return v;
+}
+
+Eigen::Isometry3d board_pose(const BoardView& view, const vpCameraParameters& cam) {
+  if (view.points_o.size() < 4 || view.points_o.size() != view.pixels.size())
+    throw calib_error("board pose needs >= 4 matched points, got " +
+                      std::to_string(view.points_o.size()));
+  vpPose pose;
+  for (std::size_t i = 0; i < view.points_o.size(); ++i) {
+    vpPoint p(view.points_o[i].x(), view.points_o[i].y(), view.points_o[i].z());
+    p.set_x((view.pixels[i].x() - cam.get_u0()) / cam.get_px());
+    p.set_y((view.pixels[i].y() - cam.get_v0()) / cam.get_py());
+    pose.addPoint(p);
+  }
+  vpHomogeneousMatrix cMo;
+  if (!pose.computePose(vpPose::DEMENTHON_VIRTUAL_VS, cMo))
+    throw calib_error("board pose: ViSP's pose estimation failed");
+  return arm::to_eigen(cMo);
+}
+
+IntrinsicsResult calibrate_intrinsics(const std::vector<BoardView>& views,
+                                      const vpCameraParameters& guess) {
+  std::vector<vpCalibration> table;
+  int points = 0;
+  for (std::size_t k = 0; k < views.size(); ++k) {
+    const BoardView& v = views[k];
+    if (v.points_o.size() < 8) continue;  // fewer than two tags: too weak a view
+    vpCalibration calib;
+    calib.clearPoint();
+    for (std::size_t i = 0; i < v.points_o.size(); ++i) {
+      vpImagePoint ip(v.pixels[i].y(), v.pixels[i].x());  // (v, u)
+      calib.addPoint(v.points_o[i].x(), v.points_o[i].y(), v.points_o[i].z(), ip);
+    }
+    vpHomogeneousMatrix cMo = arm::to_visp_pose(board_pose(v, guess));
+    vpCameraParameters cam = guess;
+    if (calib.computeCalibration(vpCalibration::CALIB_VIRTUAL_VS, cMo, cam, false) != 0) continue;
+    table.push_back(calib);
+    points += static_cast<int>(v.points_o.size());
+  }
+  if (table.size() < 3)
+    throw calib_error("intrinsics need >= 3 views with >= 2 board tags each, got " +
+                      std::to_string(table.size()) + " of " + std::to_string(views.size()));
+  IntrinsicsResult r;
+  r.cam = guess;
+  double error = 0.0;
+  if (vpCalibration::computeCalibrationMulti(vpCalibration::CALIB_VIRTUAL_VS, table, r.cam, error,
+                                             false) != 0)
+    throw calib_error("intrinsics: ViSP's multi-view calibration did not converge");
+  r.rms_px = error;
+  r.views = static_cast<int>(table.size());
+  r.points = points;
+  return r;
+}
+
+HandEyeResult calibrate_eye_in_hand(const std::vector<Eigen::Isometry3d>& bMe,
+                                    const std::vector<Eigen::Isometry3d>& cMo) {
+  if (bMe.size() != cMo.size())
+    throw calib_error("hand-eye: " + std::to_string(bMe.size()) + " robot poses but " +
+                      std::to_string(cMo.size()) + " board poses");
+  if (bMe.size() < 3)
+    throw calib_error("hand-eye needs >= 3 pose pairs, got " + std::to_string(bMe.size()));
+  // Observability: the relative rotations between views must span at least two axes.
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 1; i < bMe.size(); ++i) {
+    const Eigen::AngleAxisd aa(bMe[0].linear().transpose() * bMe[i].linear());
+    if (aa.angle() > 1e-3) scatter += aa.axis() * aa.axis().transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(scatter);
+  const Eigen::Vector3d ev = es.eigenvalues();  // ascending
+  if (!(ev[1] > 1e-3 * std::max(ev[2], 1e-12)) || ev[2] <= 0.0)
+    throw calib_error(
+        "hand-eye: the end-effector rotations between views are all about one axis (or none); "
+        "rotate about at least two different axes");
+  std::vector<vpHomogeneousMatrix> c, r;
+  for (std::size_t i = 0; i < bMe.size(); ++i) {
+    c.push_back(arm::to_visp_pose(cMo[i]));
+    r.push_back(arm::to_visp_pose(bMe[i]));
+  }
+  vpHomogeneousMatrix eMc;
+  if (vpHandEyeCalibration::calibrate(c, r, eMc) != 0)
+    throw calib_error("hand-eye: ViSP's calibration failed");
+  HandEyeResult out;
+  out.eMc = arm::to_eigen(eMc);
+  // Residual: spread of bMo = bMe eMc cMo around the first.
+  std::vector<Eigen::Isometry3d> bMo;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < bMe.size(); ++i) {
+    bMo.push_back(bMe[i] * out.eMc * cMo[i]);
+    mean += bMo.back().translation();
+  }
+  mean /= static_cast<double>(bMo.size());
+  double st = 0.0, sr = 0.0;
+  for (const auto& T : bMo) {
+    st += (T.translation() - mean).squaredNorm();
+    const double a = Eigen::AngleAxisd(bMo[0].linear().transpose() * T.linear()).angle();
+    sr += a * a;
+  }
+  out.residual_m = std::sqrt(st / static_cast<double>(bMo.size()));
+  out.residual_rad = std::sqrt(sr / static_cast<double>(bMo.size()));
+  return out;
+}
+
+}  // namespace skinaid::vision

@@ -1,0 +1,161 @@
+// Intrinsic and eye-in-hand calibration on simulated images of an AprilTag board with known
+// ground truth (calibration.hpp): focal lengths within 1 %, reprojection RMS < 0.5 px; hand-eye
+// within 2 mm and 0.2 deg; bad data refused.
+#include "skinaid/vision/calibration.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "support/aid_fixtures.hpp"
+
+using namespace skinaid;
+using namespace skinaid::vision;
+using skinaid::testing::calib;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// An optical frame at `from` looking at `to`, image up towards `up`.
+Eigen::Isometry3d look_at(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                          const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ()) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d z = (to - from).normalized();
+  const Eigen::Vector3d x = z.cross(up).normalized();
+  T.linear().col(0) = x;
+  T.linear().col(1) = z.cross(x);
+  T.linear().col(2) = z;
+  T.translation() = from;
+  return T;
+}
+
+struct BoardRig {
+  sim::Scene scene;  // empty: only the board
+  sim::SceneGeometry geo{scene};
+  vpCameraParameters cam = load_visp_camera(calib("cameras/hand-rgb.xml"), "hand_rgb", 640, 480);
+  TagBoard board;  // 3 x 4 tags of 4 cm
+  // The board upright in the plane x = 0.8 m, facing -x (towards the origin).
+  Eigen::Isometry3d wMo = [] {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear().col(0) = -Eigen::Vector3d::UnitY();  // board x: right as seen from the origin
+    T.linear().col(1) = Eigen::Vector3d::UnitZ();   // board y: up
+    T.linear().col(2) = -Eigen::Vector3d::UnitX();  // out of the face, towards the origin
+    T.translation() = Eigen::Vector3d(0.8, 0.0, 0.0);
+    return T;
+  }();
+  BoardView view(const Eigen::Isometry3d& wMc, std::uint64_t seed) {
+    ImageSimParams ip;
+    ip.seed = seed;
+    ImageSimulator imager(geo, cam, ip, board.placed(wMo));
+    TagDetectorParams dp;
+    dp.quad_decimate = 1.0f;
+    TagDetector det(dp);
+    std::vector<TagObservation> seen;
+    EXPECT_EQ(det.detect(imager.render(wMc), cam, seen), Status::kOk);
+    return observe_board(board, seen);
+  }
+  // Viewpoints around the board: distance 0.35-0.6 m, up to ~35 deg off its normal, rolled.
+  std::vector<Eigen::Isometry3d> viewpoints(int n, std::uint64_t seed) const {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> dist(0.35, 0.6), ang(-0.6, 0.6), roll(-0.4, 0.4);
+    std::vector<Eigen::Isometry3d> out;
+    const Eigen::Vector3d c = wMo.translation();
+    for (int k = 0; k < n; ++k) {
+      const double d = dist(rng), a = ang(rng), b = ang(rng), r = roll(rng);
+      const Eigen::Vector3d from =
+          c + d * Eigen::Vector3d(-std::cos(a) * std::cos(b), std::sin(a), std::sin(b));
+      const Eigen::Vector3d up =
+          Eigen::AngleAxisd(r, (c - from).normalized()) * Eigen::Vector3d::UnitZ();
+      out.push_back(look_at(from, c, up));
+    }
+    return out;
+  }
+};
+
+}  // namespace
+
+TEST(Calibration, BoardPoseFromOneView) {
+  BoardRig rig;
+  const Eigen::Isometry3d wMc = look_at({0.35, 0.05, 0.05}, rig.wMo.translation());
+  const BoardView v = rig.view(wMc, 1);
+  EXPECT_EQ(v.tags, 12);
+  const Eigen::Isometry3d cMo = board_pose(v, rig.cam);
+  const Eigen::Isometry3d truth = wMc.inverse() * rig.wMo;
+  EXPECT_LT((cMo.translation() - truth.translation()).norm(), 0.002);
+  EXPECT_LT(Eigen::AngleAxisd(cMo.linear().transpose() * truth.linear()).angle(),
+            0.2 * kPi / 180.0);
+}
+
+TEST(Calibration, IntrinsicsFromBoardViewsRecoverTheCamera) {
+  BoardRig rig;
+  std::vector<BoardView> views;
+  std::uint64_t seed = 10;
+  for (const Eigen::Isometry3d& wMc : rig.viewpoints(10, 77))
+    views.push_back(rig.view(wMc, ++seed));
+  vpCameraParameters guess(550.0, 560.0, 310.0, 250.0);  // 8 % off, 10 px off
+  const IntrinsicsResult r = calibrate_intrinsics(views, guess);
+  EXPECT_GE(r.views, 8);
+  EXPECT_LT(r.rms_px, 0.5);
+  EXPECT_NEAR(r.cam.get_px(), rig.cam.get_px(), 0.01 * rig.cam.get_px());
+  EXPECT_NEAR(r.cam.get_py(), rig.cam.get_py(), 0.01 * rig.cam.get_py());
+  EXPECT_NEAR(r.cam.get_u0(), rig.cam.get_u0(), 3.0);
+  EXPECT_NEAR(r.cam.get_v0(), rig.cam.get_v0(), 3.0);
+  std::printf(
+      "intrinsics: px %.2f py %.2f u0 %.2f v0 %.2f (true 600, 600, 319.5, 239.5), RMS %.3f px, "
+      "%d views, %d points\n",
+      r.cam.get_px(), r.cam.get_py(), r.cam.get_u0(), r.cam.get_v0(), r.rms_px, r.views, r.points);
+  // Too few views are refused with the count.
+  const std::vector<BoardView> two(views.begin(), views.begin() + 2);
+  try {
+    calibrate_intrinsics(two, guess);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(">= 3 views"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Calibration, EyeInHandRecoversTheCameraOnTheHand) {
+  BoardRig rig;
+  // The true camera on the end effector.
+  Eigen::Isometry3d eMc = Eigen::Isometry3d::Identity();
+  eMc.linear() = (Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX()) *
+                  Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitY()))
+                     .toRotationMatrix();
+  eMc.translation() = Eigen::Vector3d(0.03, -0.05, 0.08);
+  std::vector<Eigen::Isometry3d> bMe, cMo;
+  std::uint64_t seed = 40;
+  for (const Eigen::Isometry3d& wMc : rig.viewpoints(10, 5)) {  // base = world
+    bMe.push_back(wMc * eMc.inverse());
+    cMo.push_back(board_pose(rig.view(wMc, ++seed), rig.cam));
+  }
+  const HandEyeResult r = calibrate_eye_in_hand(bMe, cMo);
+  const double dt = (r.eMc.translation() - eMc.translation()).norm();
+  const double dr = Eigen::AngleAxisd(r.eMc.linear().transpose() * eMc.linear()).angle();
+  EXPECT_LT(dt, 0.002) << dt;
+  EXPECT_LT(dr, 0.2 * kPi / 180.0) << dr;
+  EXPECT_LT(r.residual_m, 0.003);
+  std::printf(
+      "hand-eye: translation error %.2f mm, rotation error %.3f deg; residual %.2f mm, "
+      "%.3f deg\n",
+      1e3 * dt, dr * 180.0 / kPi, 1e3 * r.residual_m, r.residual_rad * 180.0 / kPi);
+  // Bad data.
+  EXPECT_THROW(calibrate_eye_in_hand({bMe[0], bMe[1]}, {cMo[0], cMo[1]}), ConfigError);
+  EXPECT_THROW(calibrate_eye_in_hand(bMe, {cMo[0], cMo[1], cMo[2]}), ConfigError);
+  // Rotations all about one axis: refused as degenerate.
+  std::vector<Eigen::Isometry3d> flat_e, flat_c;
+  for (int k = 0; k < 5; ++k) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(0.2 * k, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    T.translation() = Eigen::Vector3d(0.1 * k, 0.0, 0.0);
+    flat_e.push_back(T);
+    flat_c.push_back((T * eMc).inverse() * rig.wMo);
+  }
+  try {
+    calibrate_eye_in_hand(flat_e, flat_c);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("about one axis"), std::string::npos) << e.what();
+  }
+}
