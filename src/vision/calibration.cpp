@@ -164,4 +164,16 @@ HandEyeResult calibrate_eye_in_hand(const std::vector<Eigen::Isometry3d>& bMe,
   return out;
 }
 
+EyeToHandResult calibrate_eye_to_hand(const std::vector<Eigen::Isometry3d>& bMe,
+                                      const std::vector<Eigen::Isometry3d>& cMo) {
+  std::vector<Eigen::Isometry3d> eMb;
+  for (const auto& T : bMe) eMb.push_back(T.inverse());
+  const HandEyeResult h = calibrate_eye_in_hand(eMb, cMo);
+  EyeToHandResult r;
+  r.bMc = h.eMc;
+  r.residual_m = h.residual_m;
+  r.residual_rad = h.residual_rad;
+  return r;
+}
+
 }  // namespace skinaid::vision

@@ -159,3 +159,47 @@ TEST(Calibration, EyeInHandRecoversTheCameraOnTheHand) {
     EXPECT_NE(std::string(e.what()).find("about one axis"), std::string::npos) << e.what();
   }
 }
+
+TEST(Calibration, EyeToHandRecoversTheStaticCamera) {
+  // A camera fixed in the base frame sees the board carried by the end effector.
+  BoardRig rig;
+  const Eigen::Isometry3d bMc = look_at({0.0, 0.3, 0.5}, {0.5, 0.0, 0.2});  // 0.66 m away
+  Eigen::Isometry3d eMo = Eigen::Isometry3d::Identity();                    // board on the hand
+  eMo.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  eMo.translation() = Eigen::Vector3d(0.0, 0.02, 0.05);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> jitter(-0.5, 0.5);
+  std::vector<Eigen::Isometry3d> bMe, cMo;
+  std::uint64_t seed = 70;
+  for (int k = 0; k < 16; ++k) {
+    // Board poses in front of the camera facing it, varied.
+    const Eigen::Vector3d at(0.5 + 0.1 * jitter(rng), 0.1 * jitter(rng), 0.2 + 0.1 * jitter(rng));
+    // z (out of the board's face) towards the camera; turned half a turn about z so that x is
+    // right and y up as the camera sees it; then tilted and rolled at random.
+    Eigen::Isometry3d bMo = look_at(at, bMc.translation());
+    bMo.linear() = bMo.linear() * Eigen::Vector3d(-1, -1, 1).asDiagonal() *
+                   (Eigen::AngleAxisd(jitter(rng), Eigen::Vector3d::UnitX()) *
+                    Eigen::AngleAxisd(jitter(rng), Eigen::Vector3d::UnitY()) *
+                    Eigen::AngleAxisd(jitter(rng), Eigen::Vector3d::UnitZ()))
+                       .toRotationMatrix();
+    bMe.push_back(bMo * eMo.inverse());
+    ImageSimParams ip;
+    ip.seed = ++seed;
+    ImageSimulator imager(rig.geo, rig.cam, ip, rig.board.placed(bMo));  // base = world
+    TagDetectorParams dp;
+    dp.quad_decimate = 1.0f;
+    TagDetector det(dp);
+    std::vector<TagObservation> seen;
+    ASSERT_EQ(det.detect(imager.render(bMc), rig.cam, seen), Status::kOk);
+    const BoardView v = observe_board(rig.board, seen);
+    ASSERT_GE(v.tags, 6) << "view " << k;
+    cMo.push_back(board_pose(v, rig.cam));
+  }
+  const EyeToHandResult r = calibrate_eye_to_hand(bMe, cMo);
+  const double dt = (r.bMc.translation() - bMc.translation()).norm();
+  const double dr = Eigen::AngleAxisd(r.bMc.linear().transpose() * bMc.linear()).angle();
+  EXPECT_LT(dt, 0.002) << dt;
+  EXPECT_LT(dr, 0.2 * kPi / 180.0) << dr;
+  std::printf("eye-to-hand: translation error %.2f mm, rotation error %.3f deg\n", 1e3 * dt,
+              dr * 180.0 / kPi);
+}

@@ -75,4 +75,15 @@ struct HandEyeResult {
 HandEyeResult calibrate_eye_in_hand(const std::vector<Eigen::Isometry3d>& bMe,
                                     const std::vector<Eigen::Isometry3d>& cMo);
 
+//! Eye-to-hand: the camera fixed (e.g. behind the user), the board on the end effector; from the
+//! end-effector poses bMe_i and the board poses cMo_i. Returns the camera in the robot base,
+//! bMc (in HandEyeResult::eMc's place: `bMc`), solved as eye-in-hand on eMb_i = bMe_i^-1 (then
+//! eMb_i bMc cMo_i = eMo is the constant). Same errors as calibrate_eye_in_hand.
+struct EyeToHandResult {
+  Eigen::Isometry3d bMc = Eigen::Isometry3d::Identity();
+  double residual_m = 0.0, residual_rad = 0.0;  //!< spread of the implied eMo over the views
+};
+EyeToHandResult calibrate_eye_to_hand(const std::vector<Eigen::Isometry3d>& bMe,
+                                      const std::vector<Eigen::Isometry3d>& cMo);
+
 }  // namespace skinaid::vision
