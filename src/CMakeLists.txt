@@ -63,9 +63,12 @@ find_package(VISP REQUIRED COMPONENTS visp_core visp_detection visp_robot visp_v
 pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET GLOBAL apriltag)
 skinaid_add_module(vision
   SOURCES vision/tags.cpp vision/camera_sim.cpp vision/calibration.cpp
+          vision/skin_calibration.cpp
   PUBLIC_DEPS skinaid::arm skinaid::sim ${VISP_LIBRARIES}
   PRIVATE_DEPS PkgConfig::APRILTAG)
 target_include_directories(skinaid_vision SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})
+target_include_directories(skinaid_vision SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(skinaid_vision PRIVATE ${PCL_DEFINITIONS})
 
 # hw: device drivers. Kinect v1 through the real libfreenect C API (headers in /usr/include on
 # Debian), plus a writer of fakenect recordings; libfreenect is private (kinect.hpp does not

@@ -1,2 +1,6 @@
 skinaid_test(test_vision_tags SOURCES test_tags.cpp LIBS skinaid::vision)
 skinaid_test(test_vision_calibration SOURCES test_calibration.cpp LIBS skinaid::vision)
+skinaid_test(test_vision_skin_calibration SOURCES test_skin_calibration.cpp LIBS skinaid::vision ${PCL_LIBRARIES})
+find_package(PCL 1.12 REQUIRED COMPONENTS common filters)
+target_include_directories(test_vision_skin_calibration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(test_vision_skin_calibration PRIVATE ${PCL_DEFINITIONS})
