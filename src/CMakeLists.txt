@@ -59,11 +59,12 @@ target_include_directories(skinaid_arm SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})
 
 # vision: AprilTag detection and pose (ViSP detection), simulated grey images of the scene with
 # tags (ViSP's vpImageSimulator), ViSP camera files. libapriltag gives the tag textures.
-find_package(VISP REQUIRED COMPONENTS visp_core visp_detection visp_robot visp_vision)
+find_package(VISP REQUIRED COMPONENTS visp_core visp_detection visp_robot visp_vision visp_vs
+             visp_visual_features)
 pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET GLOBAL apriltag)
 skinaid_add_module(vision
   SOURCES vision/tags.cpp vision/camera_sim.cpp vision/calibration.cpp
-          vision/skin_calibration.cpp
+          vision/skin_calibration.cpp vision/servo.cpp
   PUBLIC_DEPS skinaid::arm skinaid::sim ${VISP_LIBRARIES}
   PRIVATE_DEPS PkgConfig::APRILTAG)
 target_include_directories(skinaid_vision SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})

@@ -4,3 +4,4 @@ skinaid_test(test_vision_skin_calibration SOURCES test_skin_calibration.cpp LIBS
 find_package(PCL 1.12 REQUIRED COMPONENTS common filters)
 target_include_directories(test_vision_skin_calibration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(test_vision_skin_calibration PRIVATE ${PCL_DEFINITIONS})
+skinaid_test(test_vision_servo SOURCES test_servo.cpp LIBS skinaid::vision)

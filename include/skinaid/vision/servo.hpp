@@ -1,0 +1,54 @@
+#pragma once
+//! \file servo.hpp
+//! A pose-based visual servo (ViSP vpServo, eye-in-hand, PBVS) to a tagged target (issue 7):
+//! features the translation and theta-u rotation of c*Mc = c*Mt (cMt)^-1, where cMt is the
+//! detected pose of the target tag and c*Mt the tag pose the camera should see at the goal
+//! (from the target's pre-grasp pose and the camera's eMc). The output is a camera twist [m/s,
+//! rad/s] in the camera frame, to be sent to an arm::AidedRobot with setVelocity(CAMERA_FRAME,
+//! v) so that the aid still limits it.
+//!
+//! Control law (vpServo, EYEINHAND_CAMERA, current interaction matrix): v = -lambda L^+ e,
+//! saturated to max_v / max_w (scaling the whole twist).
+
+#include <visp3/core/vpColVector.h>
+#include <visp3/visual_features/vpFeatureThetaU.h>
+#include <visp3/visual_features/vpFeatureTranslation.h>
+#include <visp3/vs/vpServo.h>
+
+#include <Eigen/Geometry>
+
+#include <vector>
+
+#include "skinaid/core/status.hpp"
+#include "skinaid/vision/tags.hpp"
+
+namespace skinaid::vision {
+
+struct ServoParams {
+  int target_id = 1;                                       //!< tag id of the target
+  double lambda = 0.6;                                     //!< gain [1/s], > 0
+  double max_v = 0.08;                                     //!< translation speed limit [m/s], > 0
+  double max_w = 0.4;                                      //!< rotation speed limit [rad/s], > 0
+  Eigen::Isometry3d cdMt = Eigen::Isometry3d::Identity();  //!< tag pose seen at the goal
+};
+
+class TagServo {
+ public:
+  //! Throws ConfigError for non-positive gains or limits.
+  explicit TagServo(const ServoParams& params);
+  //! One camera frame: kOk and the camera twist when the target tag (with pose) is among `seen`;
+  //! kNotReady (v zero) when it is not. v is resized to 6 on the first call only.
+  Status update(const std::vector<TagObservation>& seen, vpColVector& v);
+  //! Errors of the last update: |c*tc| [m] and the rotation angle of c*Rc [rad].
+  double translation_error() const noexcept { return t_err_; }
+  double rotation_error() const noexcept { return r_err_; }
+
+ private:
+  ServoParams p_;
+  vpServo task_;
+  vpFeatureTranslation t_{vpFeatureTranslation::cdMc}, td_{vpFeatureTranslation::cdMc};
+  vpFeatureThetaU tu_{vpFeatureThetaU::cdRc}, tud_{vpFeatureThetaU::cdRc};
+  double t_err_ = 0.0, r_err_ = 0.0;
+};
+
+}  // namespace skinaid::vision

@@ -1,0 +1,154 @@
+// The pose-based visual servo (servo.hpp) on the simulated arm through AidedRobot: the hand
+// camera sees the tag on can 3 and the servo brings the gripper to the can's pre-grasp pose
+// while every command passes through the adaptive aid.
+#include "skinaid/vision/servo.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "skinaid/arm/aided_robot.hpp"
+#include "skinaid/arm/simulated_arm.hpp"
+#include "skinaid/arm/skin_source.hpp"
+#include "skinaid/arm/visp_eigen.hpp"
+#include "skinaid/model/kinematics.hpp"
+#include "skinaid/model/urdf_loader.hpp"
+#include "skinaid/sim/sensors.hpp"
+#include "skinaid/skin/layout_io.hpp"
+#include "skinaid/vision/camera_sim.hpp"
+#include "support/aid_fixtures.hpp"
+
+using namespace skinaid;
+using skinaid::testing::calib;
+
+namespace {
+
+class SimSkin final : public arm::SkinSource {
+ public:
+  SimSkin(const model::Model& m, sim::SkinSimulator& s)
+      : model_(m), sim_(s), data_(m), report_(s.make_report()) {}
+  Status read(const Eigen::VectorXd& q, Eigen::VectorXd& taxels,
+              Eigen::VectorXd& proximity) noexcept override {
+    const Status st = model::forward_kinematics(model_, data_, q);
+    if (st != Status::kOk) return st;
+    return sim_.simulate(data_, taxels, proximity, &report_);
+  }
+
+ private:
+  const model::Model& model_;
+  sim::SkinSimulator& sim_;
+  model::Data data_;
+  sim::ContactReport report_;
+};
+
+// Tip-frame twist towards a goal pose (proportional, position and orientation).
+vpColVector towards(const Eigen::Isometry3d& wMe, const Eigen::Isometry3d& wMgoal, double k) {
+  const Eigen::Vector3d et = wMe.linear().transpose() * (wMgoal.translation() - wMe.translation());
+  const Eigen::AngleAxisd er(wMe.linear().transpose() * wMgoal.linear());
+  vpColVector v(6);
+  for (int i = 0; i < 3; ++i) {
+    v[static_cast<unsigned int>(i)] = k * et[i];
+    v[static_cast<unsigned int>(i + 3)] = k * er.angle() * er.axis()[i];
+  }
+  return v;
+}
+
+}  // namespace
+
+TEST(TagServo, BringsTheGripperToThePreGraspPoseThroughTheAid) {
+  const sim::Scene scene =
+      sim::load_scene(std::string(SKINAID_SOURCE_DIR) + "/scenes/fridge/scene.yaml");
+  const sim::SceneGeometry geo(scene);
+  const model::RobotConfig rc = model::robot_config_from(calib("robots/asibot5.yaml"));
+  const model::Model m = model::load_urdf_file(rc.urdf, rc.chain);
+  const skin::SkinLayout layout = skin::load_layout(calib("skins/asibot5-exp1.yaml"));
+  const aid::AidParams ap = aid::load_aid_params(calib("aid/paper-exp1.yaml"));
+  sim::SensorSimParams sp;
+  sp.noise = false;
+  sim::SkinSimulator skin_sim(m, layout, geo, calib("sensors"), sp);
+  SimSkin skin(m, skin_sim);
+  aid::AidController ctl(m, rc, layout, ap, calib("sensors"));
+  arm::SimulatedArm robot(m, rc);
+  robot.setRobotState(vpRobot::STATE_VELOCITY_CONTROL);
+  arm::AidedRobot aided(robot, ctl, skin, rc.inverse);
+  const double dt = 0.01;
+  ASSERT_EQ(aided.set_dt(dt), Status::kOk);
+  // The hand camera: 15 cm behind the tip, 2 cm above, looking along the approach (tip x).
+  Eigen::Isometry3d eMc = Eigen::Isometry3d::Identity();
+  eMc.linear().col(0) = -Eigen::Vector3d::UnitY();
+  eMc.linear().col(1) = -Eigen::Vector3d::UnitZ();
+  eMc.linear().col(2) = Eigen::Vector3d::UnitX();
+  eMc.translation() = Eigen::Vector3d(-0.15, 0.0, 0.02);
+  aided.set_eMc(arm::to_visp_pose(eMc));
+  // Tags on the cans; the target is can 3.
+  std::vector<vision::PlacedTag> tags;
+  for (const auto& o : scene.objects)
+    if (o.target_id >= 1) tags.push_back(vision::tag_on_can(o, o.target_id, 0.03));
+  const sim::SceneObject* can = scene.target(3);
+  ASSERT_NE(can, nullptr);
+  const vision::PlacedTag* tag = nullptr;
+  for (const auto& t : tags)
+    if (t.id == 3) tag = &t;
+  ASSERT_NE(tag, nullptr);
+  const Eigen::Isometry3d wMgoal = can->wMpregrasp;  // tcp at the goal
+  // The camera at 320 x 240 (hand_rgb read out at every second pixel).
+  const vpCameraParameters full =
+      vision::load_visp_camera(calib("cameras/hand-rgb.xml"), "hand_rgb", 640, 480);
+  const vpCameraParameters cam(full.get_px() / 2, full.get_py() / 2,
+                               (full.get_u0() + 0.5) / 2 - 0.5, (full.get_v0() + 0.5) / 2 - 0.5);
+  vision::ImageSimParams ip;
+  ip.width = 320;
+  ip.height = 240;
+  vision::ImageSimulator imager(geo, cam, ip, tags);
+  vision::TagDetectorParams dp;
+  dp.sizes[3] = 0.03;
+  dp.quad_decimate = 1.0f;
+  vision::TagDetector detector(dp);
+  vision::ServoParams servo_p;
+  servo_p.target_id = 3;
+  servo_p.cdMt = (wMgoal * eMc).inverse() * tag->wMt;
+  vision::TagServo servo(servo_p);
+
+  // The operator brings the arm to a standoff 15 cm back from the goal, 3 cm up (no aid, no
+  // camera): a proportional approach in the tip frame.
+  Eigen::Isometry3d standoff = wMgoal;
+  standoff.translation() += -0.15 * wMgoal.linear().col(0) + Eigen::Vector3d(0, 0, 0.03);
+  Eigen::VectorXd rest(5);
+  rest << 0, -0.84, 2.5, -0.09, 0;
+  ASSERT_EQ(robot.set_q(rest), Status::kOk);
+  for (int k = 0; k < 1500; ++k) {
+    robot.setVelocity(vpRobot::END_EFFECTOR_FRAME, towards(scene.wMb * robot.bMe(), standoff, 1.5));
+    robot.step(dt);
+  }
+  const double standoff_err =
+      ((scene.wMb * robot.bMe()).translation() - standoff.translation()).norm();
+  ASSERT_LT(standoff_err, 0.03) << "the arm did not reach the standoff";
+
+  // The servo: camera at 20 Hz, commands held in between, all through the aid.
+  vpColVector v(6, 0.0);
+  std::vector<vision::TagObservation> seen;
+  int frames = 0, lost = 0;
+  long aided_ticks_before = aided.ticks();
+  for (int k = 0; k < 1500; ++k) {
+    if (k % 5 == 0) {
+      const Eigen::Isometry3d wMc = scene.wMb * robot.bMe() * eMc;
+      ASSERT_EQ(detector.detect(imager.render(wMc), cam, seen), Status::kOk);
+      ++frames;
+      if (servo.update(seen, v) != Status::kOk) ++lost;
+      if (servo.translation_error() < 0.002 && servo.rotation_error() < 0.01) break;
+    }
+    aided.setVelocity(vpRobot::CAMERA_FRAME, v);
+    robot.step(dt);
+  }
+  const Eigen::Isometry3d wMe = scene.wMb * robot.bMe();
+  const double dp_err = (wMe.translation() - wMgoal.translation()).norm();
+  const double dr_err = Eigen::AngleAxisd(wMe.linear().transpose() * wMgoal.linear()).angle();
+  std::printf(
+      "servo: %d frames (%d without the target), final error %.1f mm, %.2f deg; last "
+      "r_max %.2f\n",
+      frames, lost, 1e3 * dp_err, dr_err * 180.0 / M_PI, aided.last_result().r_max);
+  EXPECT_LT(dp_err, 0.005);
+  EXPECT_LT(dr_err, 2.0 * M_PI / 180.0);
+  EXPECT_GT(aided.ticks(), aided_ticks_before);  // every command went through the aid
+  EXPECT_LT(lost, frames / 4);
+}
