@@ -1,5 +1,6 @@
 #include "skinaid/vision/servo.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "skinaid/arm/visp_eigen.hpp"
@@ -41,6 +42,21 @@ Status TagServo::update(const std::vector<TagObservation>& seen, vpColVector& v)
   if (nv > p_.max_v) s = std::min(s, p_.max_v / nv);
   if (nw > p_.max_w) s = std::min(s, p_.max_w / nw);
   v *= s;
+  return Status::kOk;
+}
+
+Status blend_shared(const vpColVector& v_op, const vpColVector& v_servo, double authority_v,
+                    double authority_w, vpColVector& v) {
+  if (v.size() != 6) v.resize(6);
+  v = 0.0;
+  if (v_op.size() != 6 || v_servo.size() != 6 || !(authority_v > 0.0) || !(authority_w > 0.0))
+    return Status::kInvalidArgument;
+  for (unsigned int i = 0; i < 6; ++i)
+    if (!std::isfinite(v_op[i]) || !std::isfinite(v_servo[i])) return Status::kInvalidArgument;
+  const double lin = std::sqrt(v_op[0] * v_op[0] + v_op[1] * v_op[1] + v_op[2] * v_op[2]);
+  const double ang = std::sqrt(v_op[3] * v_op[3] + v_op[4] * v_op[4] + v_op[5] * v_op[5]);
+  const double a = std::min(1.0, std::max(lin / authority_v, ang / authority_w));
+  for (unsigned int i = 0; i < 6; ++i) v[i] = v_op[i] + (1.0 - a) * v_servo[i];
   return Status::kOk;
 }
 

@@ -51,4 +51,15 @@ class TagServo {
   double t_err_ = 0.0, r_err_ = 0.0;
 };
 
+//! Shared control: the operator's twist v_op blended with the servo's v_servo (both camera
+//! frame, [m/s, rad/s]), the operator keeping authority:
+//!   v = v_op + (1 - a) v_servo,  a = min(1, max(|v_op,lin| / authority_v, |v_op,ang| /
+//!   authority_w))
+//! The servo's share fades linearly as the operator's input grows and vanishes at authority_v
+//! (or authority_w): any deliberate operator motion overrides the servo, a still stylus lets
+//! it finish the approach. v is resized to 6. Returns kInvalidArgument (v zero) for wrong sizes,
+//! non-finite input or non-positive authority speeds.
+Status blend_shared(const vpColVector& v_op, const vpColVector& v_servo, double authority_v,
+                    double authority_w, vpColVector& v);
+
 }  // namespace skinaid::vision
