@@ -10,31 +10,13 @@
 #include "skinaid/sim/sensors.hpp"
 #include "skinaid/skin/layout_io.hpp"
 #include "support/aid_fixtures.hpp"
+#include "support/sim_skin.hpp"
 
 using namespace skinaid;
 using skinaid::testing::calib;
+using skinaid::testing::SimSkin;
 
 namespace {
-
-// The simulated skin as the decorator's skin source.
-class SimSkin final : public arm::SkinSource {
- public:
-  SimSkin(const model::Model& m, sim::SkinSimulator& s)
-      : model_(m), sim_(s), data_(m), report_(s.make_report()) {}
-  Status read(const Eigen::VectorXd& q, Eigen::VectorXd& taxels,
-              Eigen::VectorXd& proximity) noexcept override {
-    const Status st = model::forward_kinematics(model_, data_, q);
-    if (st != Status::kOk) return st;
-    return sim_.simulate(data_, taxels, proximity, &report_);
-  }
-  const sim::ContactReport& contacts() const { return report_; }
-
- private:
-  const model::Model& model_;
-  sim::SkinSimulator& sim_;
-  model::Data data_;
-  sim::ContactReport report_;
-};
 
 sim::Scene shelf_scene() {
   sim::Scene s;

@@ -59,6 +59,21 @@ std::string write_config(const std::string& name, const std::string& extra) {
   return path;
 }
 
+// Loading and running the config `name` with `extra` fails with a ConfigError whose messages
+// contain `what` and name the file.
+void expect_error(const std::string& name, const std::string& extra, const std::string& what) {
+  const std::string path = write_config(name, extra);
+  try {
+    const ExperimentConfig c = load_experiment_config(path);
+    run_experiment(c, RunOptions{});
+    ADD_FAILURE() << "accepted " << extra;
+  } catch (const ConfigError& e) {
+    const std::string all = std::string(e.what()) + "\n" + e.diagnostics().to_string();
+    EXPECT_NE(all.find(what), std::string::npos) << all;
+    EXPECT_NE(all.find(name + ".yaml"), std::string::npos) << all;
+  }
+}
+
 }  // namespace
 
 TEST(Experiment, ConditionOrdersAreBalanced) {
@@ -140,18 +155,6 @@ TEST(Experiment, EveryDocumentedSectionKeyIsAccepted) {
 }
 
 TEST(Experiment, BadConfigurationsNameFileAndLine) {
-  auto expect_error = [](const std::string& name, const std::string& extra,
-                         const std::string& what) {
-    const std::string path = write_config(name, extra);
-    try {
-      const ExperimentConfig c = load_experiment_config(path);
-      run_experiment(c, RunOptions{});
-      ADD_FAILURE() << "accepted " << extra;
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(name + ".yaml"), std::string::npos) << e.what();
-    }
-  };
   expect_error("bad_condition", "conditions: [none, magic]\n", "expected none, learned");
   expect_error("bad_key", "operatros: 3\n", "operatros");
   expect_error("bad_task",
@@ -276,20 +279,6 @@ TEST(Experiment, FusedLearnsDepthWeightsInTrainingAndDistanceCanUseTheDepthMap) 
 }
 
 TEST(Experiment, DepthSectionErrorsNameFileAndLine) {
-  auto expect_error = [](const std::string& name, const std::string& extra,
-                         const std::string& what) {
-    const std::string path = write_config(name, extra);
-    try {
-      const ExperimentConfig c = load_experiment_config(path);
-      run_experiment(c, RunOptions{});
-      ADD_FAILURE() << "accepted " << extra;
-    } catch (const ConfigError& e) {
-      EXPECT_NE(e.diagnostics().to_string().find(what), std::string::npos)
-          << e.diagnostics().to_string();
-      EXPECT_NE(e.diagnostics().to_string().find(name + ".yaml"), std::string::npos)
-          << e.diagnostics().to_string();
-    }
-  };
   expect_error("fused_without_depth", "conditions: [none, fused]\n",
                "condition fused needs a depth section");
   expect_error("depth_distance_without_depth", "distance: {threshold: 0.02, source: depth}\n",

@@ -179,23 +179,43 @@ Eigen::Isometry3d look_at(const Eigen::Vector3d& from, const Eigen::Vector3d& to
   return T;
 }
 
+// The wall scene seen by a side camera, the experiment-1 skin with depth inputs and the fused
+// aid parameters (44 inputs per gripper virtual sensor keep the learning stable with them).
+struct DepthRig {
+  Rig rig;
+  Scene scene = [] {
+    Scene s = wall_scene();
+    s.cameras["side"] = look_at({-0.4, -0.9, 1.4}, {0.2, 0.0, 0.8});
+    return s;
+  }();
+  skin::SkinLayout layout = skin::with_depth_inputs(rig.layout, 30.0);
+  aid::AidParams fused = aid::load_aid_params(calib("aid/fused-exp1.yaml"));
+  SimulationParams params = [] {
+    SimulationParams p = fast();
+    p.sensors.noise = false;
+    return p;
+  }();
+  DepthParams depth = [] {
+    DepthParams d;
+    d.camera = perception::load_camera_model(calib("cameras/kinect-v1.yaml"));
+    d.mount.scene_camera = "side";
+    d.noise = false;
+    return d;
+  }();
+  Simulation make() const {
+    return Simulation(scene, rig.model, rig.robot, layout, fused, calib("sensors"), params);
+  }
+};
+
 }  // namespace
 
 TEST(Simulation, DepthInputsThatSawTheWallLearnFromTheCollision) {
-  Rig rig;
-  Scene scene = wall_scene();
-  scene.cameras["side"] = look_at({-0.4, -0.9, 1.4}, {0.2, 0.0, 0.8});
-  const skin::SkinLayout layout = skin::with_depth_inputs(rig.layout, 30.0);
-  // 44 inputs per gripper virtual sensor: the fused parameters keep the learning stable.
-  const aid::AidParams fused = aid::load_aid_params(calib("aid/fused-exp1.yaml"));
-  SimulationParams p = fast();
-  p.sensors.noise = false;
-  Simulation sim(scene, rig.model, rig.robot, layout, fused, calib("sensors"), p);
-  DepthParams dp;
-  dp.camera = perception::load_camera_model(calib("cameras/kinect-v1.yaml"));
-  dp.mount.scene_camera = "side";
+  const DepthRig d;
+  const Rig& rig = d.rig;
+  const skin::SkinLayout& layout = d.layout;
+  Simulation sim = d.make();
+  DepthParams dp = d.depth;
   dp.rate = 10.0;
-  dp.noise = false;
   sim.enable_depth(dp);
   ASSERT_TRUE(sim.depth_enabled());
   const perception::DepthProximity& inputs = sim.depth_inputs();
@@ -289,24 +309,16 @@ TEST(Simulation, WindowedDepthFieldGivesTheSameDepthInputsAsTheWholeMap) {
   // The distance-field window follows the arm (DepthMapper::track): the depth inputs read the
   // same as with the field over the whole map, tick by tick, while the arm swings far from
   // where the map was built.
-  Rig rig;
-  Scene scene = wall_scene();
-  scene.cameras["side"] = look_at({-0.4, -0.9, 1.4}, {0.2, 0.0, 0.8});
-  const skin::SkinLayout layout = skin::with_depth_inputs(rig.layout, 30.0);
-  const aid::AidParams fused = aid::load_aid_params(calib("aid/fused-exp1.yaml"));
-  SimulationParams p = fast();
-  p.sensors.noise = false;
-  DepthParams dp;
-  dp.camera = perception::load_camera_model(calib("cameras/kinect-v1.yaml"));
-  dp.mount.scene_camera = "side";
+  const DepthRig d;
+  DepthParams dp = d.depth;
   dp.decimate = 2;
-  Simulation whole(scene, rig.model, rig.robot, layout, fused, calib("sensors"), p);
+  Simulation whole = d.make();
   whole.enable_depth(dp);
   dp.window = 0.4;
-  Simulation windowed(scene, rig.model, rig.robot, layout, fused, calib("sensors"), p);
+  Simulation windowed = d.make();
   windowed.enable_depth(dp);
   dp.window = 0.2;  // smaller than the depth inputs' reach
-  Simulation too_small(scene, rig.model, rig.robot, layout, fused, calib("sensors"), p);
+  Simulation too_small = d.make();
   EXPECT_THROW(too_small.enable_depth(dp), ConfigError);
   // The map (and the first window) from the arm bent down to the right (tip near y = -0.95 m).
   const Eigen::VectorXd start = (Eigen::VectorXd(5) << -1.5, 1.0, 0.9, 0.0, 0.0).finished();

@@ -20,29 +20,13 @@
 #include "skinaid/skin/layout_io.hpp"
 #include "skinaid/vision/camera_sim.hpp"
 #include "support/aid_fixtures.hpp"
+#include "support/sim_skin.hpp"
 
 using namespace skinaid;
 using skinaid::testing::calib;
+using skinaid::testing::SimSkin;
 
 namespace {
-
-class SimSkin final : public arm::SkinSource {
- public:
-  SimSkin(const model::Model& m, sim::SkinSimulator& s)
-      : model_(m), sim_(s), data_(m), report_(s.make_report()) {}
-  Status read(const Eigen::VectorXd& q, Eigen::VectorXd& taxels,
-              Eigen::VectorXd& proximity) noexcept override {
-    const Status st = model::forward_kinematics(model_, data_, q);
-    if (st != Status::kOk) return st;
-    return sim_.simulate(data_, taxels, proximity, &report_);
-  }
-
- private:
-  const model::Model& model_;
-  sim::SkinSimulator& sim_;
-  model::Data data_;
-  sim::ContactReport report_;
-};
 
 // Tip-frame twist towards a goal pose (proportional, position and orientation).
 vpColVector towards(const Eigen::Isometry3d& wMe, const Eigen::Isometry3d& wMgoal, double k) {
