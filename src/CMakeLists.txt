@@ -64,7 +64,7 @@ find_package(VISP REQUIRED COMPONENTS visp_core visp_detection visp_robot visp_v
 pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET GLOBAL apriltag)
 skinaid_add_module(vision
   SOURCES vision/tags.cpp vision/camera_sim.cpp vision/calibration.cpp
-          vision/skin_calibration.cpp vision/servo.cpp
+          vision/skin_calibration.cpp vision/servo.cpp vision/servo_sim.cpp
   PUBLIC_DEPS skinaid::arm skinaid::sim ${VISP_LIBRARIES}
   PRIVATE_DEPS PkgConfig::APRILTAG)
 target_include_directories(skinaid_vision SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})

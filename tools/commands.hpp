@@ -22,6 +22,7 @@ void add_simulate_command(CLI::App& app);
 void add_scene_commands(CLI::App& app);
 void add_experiment_command(CLI::App& app);
 void add_perceive_command(CLI::App& app);
+void add_servo_command(CLI::App& app);
 
 //! Create a directory and its parents (nothing when it exists); throws std::runtime_error
 //! naming the path on failure.

@@ -61,6 +61,7 @@ int main(int argc, char** argv) {
   skinaid::tools::add_simulate_command(app);
   skinaid::tools::add_experiment_command(app);
   skinaid::tools::add_perceive_command(app);
+  skinaid::tools::add_servo_command(app);
   skinaid::tools::add_report_command(app);
   try {
     app.parse(argc, argv);
