@@ -23,6 +23,7 @@ void add_scene_commands(CLI::App& app);
 void add_experiment_command(CLI::App& app);
 void add_perceive_command(CLI::App& app);
 void add_servo_command(CLI::App& app);
+void add_calibrate_commands(CLI::App& app);
 
 //! Create a directory and its parents (nothing when it exists); throws std::runtime_error
 //! naming the path on failure.
