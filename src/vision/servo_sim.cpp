@@ -16,28 +16,11 @@
 #include "skinaid/skin/layout_io.hpp"
 #include "skinaid/vision/camera_sim.hpp"
 #include "skinaid/vision/servo.hpp"
+#include "skinaid/vision/sim_skin_source.hpp"
 
 namespace skinaid::vision {
 
 namespace {
-
-class SkinOf final : public arm::SkinSource {
- public:
-  SkinOf(const model::Model& m, sim::SkinSimulator& s)
-      : model_(m), sim_(s), data_(m), report_(s.make_report()) {}
-  Status read(const Eigen::VectorXd& q, Eigen::VectorXd& taxels,
-              Eigen::VectorXd& proximity) noexcept override {
-    const Status st = model::forward_kinematics(model_, data_, q);
-    if (st != Status::kOk) return st;
-    return sim_.simulate(data_, taxels, proximity, &report_);
-  }
-
- private:
-  const model::Model& model_;
-  sim::SkinSimulator& sim_;
-  model::Data data_;
-  sim::ContactReport report_;
-};
 
 vpColVector towards(const Eigen::Isometry3d& wMe, const Eigen::Isometry3d& wMgoal, double k) {
   const Eigen::Vector3d et = wMe.linear().transpose() * (wMgoal.translation() - wMe.translation());
@@ -84,7 +67,7 @@ ServoSimResult run_servo_simulation(const ServoSimConfig& c, RunLogWriter* log) 
   const aid::AidParams ap = aid::load_aid_params(c.aid);
   sim::SensorSimParams sp;
   sim::SkinSimulator skin_sim(m, layout, geo, c.sensors, sp);
-  SkinOf skin(m, skin_sim);
+  SimulatedSkinSource skin(m, skin_sim);
   aid::AidController ctl(m, rc, layout, ap, c.sensors);
   ctl.set_learning(false);
   if (c.weights) ctl.set_weights(*c.weights);

@@ -9,12 +9,12 @@
 #include "skinaid/model/urdf_loader.hpp"
 #include "skinaid/sim/sensors.hpp"
 #include "skinaid/skin/layout_io.hpp"
+#include "skinaid/vision/sim_skin_source.hpp"
 #include "support/aid_fixtures.hpp"
-#include "support/sim_skin.hpp"
 
 using namespace skinaid;
 using skinaid::testing::calib;
-using skinaid::testing::SimSkin;
+using SimSkin = skinaid::vision::SimulatedSkinSource;
 
 namespace {
 
