@@ -108,4 +108,16 @@ Eigen::Isometry3d camera_pose(const perception::CameraMount& mount, const Scene&
   return it->second;
 }
 
+Eigen::Isometry3d look_at(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                          const Eigen::Vector3d& up) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d z = (to - from).normalized();
+  const Eigen::Vector3d x = z.cross(up).normalized();
+  T.linear().col(0) = x;
+  T.linear().col(1) = z.cross(x);
+  T.linear().col(2) = z;
+  T.translation() = from;
+  return T;
+}
+
 }  // namespace skinaid::sim

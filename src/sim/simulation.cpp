@@ -163,6 +163,7 @@ void Simulation::enable_depth(const DepthParams& params) {
   const Eigen::Isometry3d bMl =
       link >= 0 ? data_.bMl[static_cast<std::size_t>(link)] : Eigen::Isometry3d::Identity();
   wMc_ = camera_pose(params.mount, scene_, bMl);  // throws for an unknown scene camera
+  depth_link_ = link;
   Eigen::AlignedBox3d box = geometry_->scene_bounds();
   box.extend(wMc_.translation());
   box = Eigen::AlignedBox3d(box.min().array() - params.box_margin,
@@ -213,10 +214,9 @@ void Simulation::update_exclusion() noexcept {
 }
 
 void Simulation::depth_frame() noexcept {
-  const int link = depth_.mount.link.empty() ? -1 : model_.link_index(depth_.mount.link);
-  const Eigen::Isometry3d bMl =
-      link >= 0 ? data_.bMl[static_cast<std::size_t>(link)] : Eigen::Isometry3d::Identity();
-  wMc_ = link >= 0 ? scene_.wMb * bMl * depth_.mount.lMc : wMc_;
+  // A link-mounted camera moves with the arm; a scene camera stays where enable_depth put it.
+  if (depth_link_ >= 0)
+    wMc_ = scene_.wMb * data_.bMl[static_cast<std::size_t>(depth_link_)] * depth_.mount.lMc;
   robot_pose_->update(data_, scene_.wMb);
   const perception::DepthImage& img = renderer_->render(wMc_, robot_pose_.get());
   try {

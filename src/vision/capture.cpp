@@ -13,6 +13,7 @@
 #include "skinaid/core/run_log.hpp"
 #include "skinaid/core/run_log_reader.hpp"
 #include "skinaid/core/yaml.hpp"
+#include "skinaid/sim/depth_render.hpp"
 
 namespace skinaid::vision {
 
@@ -173,14 +174,9 @@ void simulate_capture(const vpCameraParameters& cam, int width, int height, cons
     const double dd = dist(rng), a = ang(rng), b = ang(rng), r = roll(rng);
     const Eigen::Vector3d from =
         c + dd * Eigen::Vector3d(-std::cos(a) * std::cos(b), std::sin(a), std::sin(b));
-    const Eigen::Vector3d z = (c - from).normalized();
-    const Eigen::Vector3d up = Eigen::AngleAxisd(r, z) * Eigen::Vector3d::UnitZ();
-    Eigen::Isometry3d wMc = Eigen::Isometry3d::Identity();
-    const Eigen::Vector3d x = z.cross(up).normalized();
-    wMc.linear().col(0) = x;
-    wMc.linear().col(1) = z.cross(x);
-    wMc.linear().col(2) = z;
-    wMc.translation() = from;
+    const Eigen::Vector3d up =
+        Eigen::AngleAxisd(r, (c - from).normalized()) * Eigen::Vector3d::UnitZ();
+    const Eigen::Isometry3d wMc = sim::look_at(from, c, up);
     images.push_back(imager.render(wMc));
     bMe.push_back(wMc * eMc.inverse());
   }

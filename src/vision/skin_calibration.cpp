@@ -65,8 +65,8 @@ void SkinCalibrator::add(const model::Data& data, const Eigen::Isometry3d& wMb,
   grids_.push_back(&grid);
 }
 
-double SkinCalibrator::predict(std::size_t k, const Sensor& s, const Eigen::Vector3d& d) const {
-  const std::size_t j = static_cast<std::size_t>(&s - sensors_.data());
+double SkinCalibrator::predict(std::size_t k, std::size_t j, const Eigen::Vector3d& d) const {
+  const Sensor& s = sensors_[j];
   const Eigen::Isometry3d& wMl = wMl_[k][j];
   const perception::DistanceField& f = *fields_[k];
   const Eigen::Vector3d o = wMl * s.p, axis = wMl.linear() * d;
@@ -97,7 +97,7 @@ SensorFit SkinCalibrator::fit_one(std::size_t j, const Eigen::Vector3d& d) const
   // Samples whose predicted distance is inside the model's valid range.
   std::vector<double> x, y;
   for (std::size_t k = 0; k < readings_.size(); ++k) {
-    const double dist = predict(k, s, d);
+    const double dist = predict(k, j, d);
     if (!(dist >= std::max(rm.min_distance(), params_.min_distance) && dist <= rm.max_distance()))
       continue;
     x.push_back(rm.signal(dist));

@@ -11,6 +11,7 @@
 #include <map>
 #include <string>
 
+#include "skinaid/sim/depth_render.hpp"
 #include "skinaid/vision/camera_sim.hpp"
 #include "skinaid/vision/tags.hpp"
 
@@ -36,12 +37,8 @@ struct Frame {
     tags = placed.size();
     const sim::SceneObject* can = scene.target(3);
     const Eigen::Vector3d a = can->wMpregrasp.linear().col(0);
-    Eigen::Isometry3d wMc = Eigen::Isometry3d::Identity();
-    wMc.linear().col(2) = a;
-    const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
-    wMc.linear().col(1) = (down - down.dot(a) * a).normalized();
-    wMc.linear().col(0) = wMc.linear().col(1).cross(a);
-    wMc.translation() = can->wMo.translation() - 0.35 * a;
+    const Eigen::Vector3d from = can->wMo.translation() - 0.35 * a;
+    const Eigen::Isometry3d wMc = sim::look_at(from, from + a);
     ImageSimulator sim(geo, cam, ImageSimParams{}, placed);
     image = sim.render(wMc);
   }

@@ -108,7 +108,7 @@ TEST(DepthProximity, InputsFacingSeenSurfacesReadTheirDistanceWithinAVoxel) {
         ASSERT_LT(i, dp.size());
         const double measured = dp.distance(i);
         EXPECT_DOUBLE_EQ(prox[dp.index(i)], depth_model.signal(measured));
-        Eigen::Vector3d at;
+        Eigen::Vector3d at = Eigen::Vector3d::Zero();
         const double truth = cone_truth(rig.geo, wMl * s.position, wMl.linear() * s.direction,
                                         0.5 * s.fov_deg * kPi / 180.0, 0.30, &at);
         // Compare where the camera saw the surface point the input should find (voxel of the
@@ -134,7 +134,9 @@ TEST(DepthProximity, InputsFacingSeenSurfacesReadTheirDistanceWithinAVoxel) {
     }
     EXPECT_EQ(i, dp.size());
     for (int j = 0; j < dp.proximity_size(); ++j) {
-      if (!dp.is_depth_input(j)) EXPECT_EQ(prox[j], -1.0) << "IR entry " << j << " was written";
+      if (!dp.is_depth_input(j)) {
+        EXPECT_EQ(prox[j], -1.0) << "IR entry " << j << " was written";
+      }
     }
   }
   EXPECT_GE(compared, 20);

@@ -264,8 +264,9 @@ TEST(Experiment, FusedLearnsDepthWeightsInTrainingAndDistanceCanUseTheDepthMap) 
     assisted[t.condition] += t.assisted_pct;
     if (t.condition == Condition::kFused && t.phase == "train")
       for (double w : t.w_mean) fused_learned |= w > 0.0;
-    if (t.condition == Condition::kNone)
+    if (t.condition == Condition::kNone) {
       for (double w : t.w_mean) EXPECT_EQ(w, 0.0);
+    }
   }
   EXPECT_EQ(trials[Condition::kFused], 2 * (6 + 3));
   EXPECT_EQ(trials[Condition::kDistance], 2 * (6 + 3));

@@ -14,6 +14,7 @@
 #include "skinaid/model/urdf_loader.hpp"
 #include "skinaid/perception/depth_mapper.hpp"
 #include "skinaid/perception/depth_proximity.hpp"
+#include "skinaid/sim/depth_render.hpp"
 #include "skinaid/skin/layout_io.hpp"
 #include "support/aid_fixtures.hpp"
 
@@ -166,18 +167,6 @@ TEST(Simulation, BadSetupIsRefused) {
 }
 
 namespace {
-
-// An optical frame at `from` looking at `to` (x right, y down, z along the view).
-Eigen::Isometry3d look_at(const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  const Eigen::Vector3d z = (to - from).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  T.linear().col(0) = x;
-  T.linear().col(1) = z.cross(x);
-  T.linear().col(2) = z;
-  T.translation() = from;
-  return T;
-}
 
 // The wall scene seen by a side camera, the experiment-1 skin with depth inputs and the fused
 // aid parameters (44 inputs per gripper virtual sensor keep the learning stable with them).

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <random>
 
+#include "skinaid/sim/depth_render.hpp"
 #include "support/aid_fixtures.hpp"
 
 using namespace skinaid;
@@ -18,18 +19,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// An optical frame at `from` looking at `to`, image up towards `up`.
-Eigen::Isometry3d look_at(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
-                          const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ()) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  const Eigen::Vector3d z = (to - from).normalized();
-  const Eigen::Vector3d x = z.cross(up).normalized();
-  T.linear().col(0) = x;
-  T.linear().col(1) = z.cross(x);
-  T.linear().col(2) = z;
-  T.translation() = from;
-  return T;
-}
+using sim::look_at;
 
 struct BoardRig {
   sim::Scene scene;  // empty: only the board

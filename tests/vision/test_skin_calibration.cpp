@@ -107,7 +107,9 @@ TEST(SkinCalibration, RecoversResponsesAndFlagsTheMisalignedSensor) {
       rotated_flagged = f.flagged;
       std::printf("%s: flagged %d, rms %.3f, likely tilt %.1f deg (rms %.3f)\n", f.id.c_str(),
                   f.flagged, f.rms, f.likely_tilt_deg, f.likely_rms);
-      if (f.flagged) EXPECT_NEAR(f.likely_tilt_deg, 25.0, 5.0);
+      if (f.flagged) {
+        EXPECT_NEAR(f.likely_tilt_deg, 25.0, 5.0);
+      }
       continue;
     }
     if (f.flagged) ++false_flags;

@@ -6,6 +6,7 @@
 
 #include <fstream>
 
+#include "skinaid/sim/depth_render.hpp"
 #include "skinaid/vision/camera_sim.hpp"
 #include "support/aid_fixtures.hpp"
 
@@ -149,13 +150,8 @@ TEST(TagDetector, TagsOnTheFridgeCansIdentifyTheTarget) {
   const sim::SceneObject* can = scene.target(3);
   ASSERT_NE(can, nullptr);
   const Eigen::Vector3d approach = can->wMpregrasp.linear().col(0);
-  Eigen::Isometry3d wMc = Eigen::Isometry3d::Identity();
-  wMc.linear().col(2) = approach;
-  wMc.linear().col(1) =
-      (-Eigen::Vector3d::UnitZ() - (-Eigen::Vector3d::UnitZ()).dot(approach) * approach)
-          .normalized();
-  wMc.linear().col(0) = wMc.linear().col(1).cross(approach);
-  wMc.translation() = can->wMo.translation() - 0.25 * approach;
+  const Eigen::Vector3d from = can->wMo.translation() - 0.25 * approach;
+  const Eigen::Isometry3d wMc = sim::look_at(from, from + approach);
   ImageSimulator imager(geo, cam, ImageSimParams{}, tags);
   TagDetectorParams dp;
   dp.default_size = 0.03;

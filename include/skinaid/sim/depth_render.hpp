@@ -84,4 +84,10 @@ class DepthRenderer {
 Eigen::Isometry3d camera_pose(const perception::CameraMount& mount, const Scene& scene,
                               const Eigen::Isometry3d& bMl = Eigen::Isometry3d::Identity());
 
+//! An optical camera frame (x right, y down, z along the view, as every camera in skinaid) at
+//! `from` looking at `to`, the image's up direction towards `up` (projected; it must not be
+//! parallel to the view): z = (to - from) normalised, x = z cross up normalised, y = z cross x.
+Eigen::Isometry3d look_at(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                          const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ());
+
 }  // namespace skinaid::sim

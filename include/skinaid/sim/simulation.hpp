@@ -256,6 +256,7 @@ class Simulation {
   std::unique_ptr<perception::RobotGeometry> robot_pose_;  // the robot as the renderer sees it
   std::size_t depth_every_ = 0;  // ticks between map updates, 0: at reset only
   double depth_reach_ = 0.35;    // farthest query from the arm [m]
+  int depth_link_ = -1;          // model link carrying the camera, -1: a scene camera
   void depth_frame() noexcept;
   void update_exclusion() noexcept;
 };

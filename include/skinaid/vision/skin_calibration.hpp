@@ -86,8 +86,9 @@ class SkinCalibrator {
     Eigen::Vector3d p, d;
     double half_angle = 0.0, range = 0.0;
   };
-  // Predicted distance of sensor s along direction d (link frame) at sample k.
-  double predict(std::size_t k, const Sensor& s, const Eigen::Vector3d& d) const;
+  // Predicted distance of sensor j along direction d (link frame) at sample k (NaN: the cone
+  // crosses unknown space).
+  double predict(std::size_t k, std::size_t j, const Eigen::Vector3d& d) const;
   SensorFit fit_one(std::size_t j, const Eigen::Vector3d& d) const;
 
   SkinCalibrationParams params_;
