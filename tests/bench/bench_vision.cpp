@@ -1,10 +1,9 @@
 // AprilTag detection and pose on a 640x480 simulated image (issue 7 target: <= 20 ms median),
-// through skinaid::vision::TagDetector (ViSP's vpDetectorAprilTag) and, as the peer in the same
-// run, libapriltag's own apriltag_detector_detect (detection only, no pose) on the same pixels.
+// through skinaid::vision::TagDetector (ViSP's vpDetectorAprilTag). No in-process peer: calling
+// Debian's libapriltag detector next to ViSP's bundled AprilTag copy crashed intermittently (two
+// implementations of the same library in one process), so the raw detector is not compared here.
 #include <benchmark/benchmark.h>
 
-#include <apriltag/apriltag.h>
-#include <apriltag/tag36h11.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -49,7 +48,7 @@ Frame& frame() {
   return f;
 }
 
-int g_found_ours = 0, g_found_peer = 0;
+int g_found_ours = 0;
 
 void BM_visp(benchmark::State& state) {
   Frame& f = frame();
@@ -62,27 +61,6 @@ void BM_visp(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(det.detect(f.image, f.cam, seen));
   g_found_ours = static_cast<int>(seen.size());
   state.counters["tags"] = static_cast<double>(seen.size());
-}
-
-void BM_apriltag(benchmark::State& state) {
-  Frame& f = frame();
-  apriltag_family_t* fam = tag36h11_create();
-  apriltag_detector_t* td = apriltag_detector_create();
-  apriltag_detector_add_family_bits(td, fam, 2);
-  td->quad_decimate = static_cast<float>(state.range(0));
-  td->nthreads = static_cast<int>(state.range(1));
-  image_u8_t im{static_cast<int32_t>(f.image.getWidth()), static_cast<int32_t>(f.image.getHeight()),
-                static_cast<int32_t>(f.image.getWidth()), f.image.bitmap};
-  int n = 0;
-  for (auto _ : state) {
-    zarray_t* dets = apriltag_detector_detect(td, &im);
-    n = zarray_size(dets);
-    apriltag_detections_destroy(dets);
-  }
-  g_found_peer = n;
-  state.counters["tags"] = n;
-  apriltag_detector_destroy(td);
-  tag36h11_destroy(fam);
 }
 
 class Summary : public benchmark::ConsoleReporter {
@@ -102,9 +80,12 @@ class Summary : public benchmark::ConsoleReporter {
 int main(int argc, char** argv) {
   frame();
   // Args: quad decimation, threads. The defaults of TagDetectorParams are {2, 1}.
-  for (auto* b : {benchmark::RegisterBenchmark("tags/visp_detect_and_pose", BM_visp),
-                  benchmark::RegisterBenchmark("tags/apriltag_detect", BM_apriltag)})
-    b->Args({2, 1})->Args({1, 1})->Args({2, 2})->Unit(benchmark::kMillisecond)->Repetitions(5);
+  benchmark::RegisterBenchmark("tags/visp_detect_and_pose", BM_visp)
+      ->Args({2, 1})
+      ->Args({1, 1})
+      ->Args({2, 2})
+      ->Unit(benchmark::kMillisecond)
+      ->Repetitions(5);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   Summary rep(isatty(STDOUT_FILENO) ? Summary::OO_ColorTabular : Summary::OO_Tabular);
@@ -114,19 +95,15 @@ int main(int argc, char** argv) {
       frame().tags);
   for (const char* args : {"2/1", "1/1", "2/2"}) {
     const std::string ours_key = std::string("tags/visp_detect_and_pose/") + args;
-    const std::string peer_key = std::string("tags/apriltag_detect/") + args;
     if (!rep.ms.count(ours_key)) continue;
     const double ours = rep.ms[ours_key];
     std::printf(
         "decimate/threads %s: AprilTag detection + pose (ViSP) %.2f ms median (target <= "
         "20 ms: %s)",
         args, ours, ours <= 20.0 ? "met" : "NOT met");
-    if (rep.ms.count(peer_key))
-      std::printf("; libapriltag detection alone %.2f ms, ratio %.2f", rep.ms[peer_key],
-                  ours / rep.ms[peer_key]);
     std::printf("\n");
   }
-  std::printf("tags found (last run): ViSP %d, libapriltag %d\n", g_found_ours, g_found_peer);
+  std::printf("tags found (last run): %d\n", g_found_ours);
   benchmark::Shutdown();
   return 0;
 }
