@@ -268,8 +268,14 @@ std::string write_summary(const ExperimentResult& r, const std::string& json_pat
       if (k == ref) continue;
       const Cell& e = cells[k][task];
       m << ' ' << fmt(e.median, 1) << " (" << (e.relative >= 0 ? "+" : "")
-        << fmt(100.0 * e.relative, 1) << " %, Z " << fmt(e.w_ops.z, 3) << ", p "
-        << fmt(e.w_ops.p, 3) << ") |";
+        << fmt(100.0 * e.relative, 1) << " %, ";
+      if (e.w_ops.valid) {
+        m << "Z " << fmt(e.w_ops.z, 3) << ", p " << fmt(e.w_ops.p, 3) << ") |";
+      } else if (e.w_ops.n > 0 && e.w_ops.n_nonzero == 0) {
+        m << "no test: all " << e.w_ops.n << " paired medians equal) |";  // Wilcoxon drops zeros
+      } else {
+        m << "no test) |";
+      }
     }
     if (task == 0) {
       m << ' ' << fmt(100.0 * c.paper.overall_relative_change, 1) << " %, Z "

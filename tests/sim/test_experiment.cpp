@@ -192,6 +192,45 @@ TEST(Experiment, SameSeedSameTrialsWhateverTheThreads) {
   EXPECT_NE(read(bin("determinism.md")).find("**overall**"), std::string::npos);
 }
 
+TEST(Experiment, SummaryTableSaysWhyThereIsNoTestWhenEveryPairIsEqual) {
+  // Wilcoxon drops zero differences; with none left there is no test, and the table says so
+  // instead of printing Z nan, p nan.
+  const std::string path =
+      write_config("no_test", "operators: 3\nconditions: [none, learned]\ntasks: [1]\n");
+  ExperimentResult r;
+  r.config = load_experiment_config(path);
+  r.links = {"link1"};
+  auto add = [&r](int op, Condition cond, double score) {
+    TrialRecord t;
+    t.operator_id = op;
+    t.condition = cond;
+    t.phase = "measure";
+    t.session = 1;
+    t.trial = 1;
+    t.task = 1;
+    t.repetition = 1;
+    t.time_s = t.score_s = score;
+    t.completed = true;
+    t.w_mean = {0.0};
+    r.trials.push_back(t);
+  };
+  for (int op = 1; op <= 3; ++op) {
+    add(op, Condition::kNone, 5.0 + op);
+    add(op, Condition::kLearned, 5.0 + op);
+  }
+  write_summary(r, bin("no_test.json"), bin("no_test.md"));
+  const std::string equal = read(bin("no_test.md"));
+  EXPECT_NE(equal.find("no test: all 3 paired medians equal"), std::string::npos) << equal;
+  EXPECT_EQ(equal.find("nan"), std::string::npos) << equal;
+  // With differences the test is reported.
+  for (TrialRecord& t : r.trials)
+    if (t.condition == Condition::kLearned) t.time_s = t.score_s = t.score_s - 0.5 * t.operator_id;
+  write_summary(r, bin("no_test2.json"), bin("no_test2.md"));
+  const std::string differ = read(bin("no_test2.md"));
+  EXPECT_EQ(differ.find("no test"), std::string::npos) << differ;
+  EXPECT_NE(differ.find(", Z "), std::string::npos) << differ;
+}
+
 TEST(Experiment, AidedConditionsLearnInTrainingOnlyAndCollisionsAreNamed) {
   // The protocol: weights start from zero in `learned`, change only in training sessions and
   // stay frozen through the measured sessions; `none` never learns; every collision episode is
