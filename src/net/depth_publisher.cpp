@@ -25,6 +25,33 @@ namespace {
 
 constexpr const char* kFrame = "depth_camera_optical";
 
+// A worker thread with its stop flag: start() runs `body` on a new thread; stop() sets the flag
+// and joins (true when a thread was running). Declare it as the owner's last member, so the
+// thread is joined before anything it uses is destroyed.
+class Worker {
+ public:
+  Worker() = default;
+  Worker(const Worker&) = delete;
+  Worker& operator=(const Worker&) = delete;
+  ~Worker() { stop(); }
+  template <class Body>
+  void start(Body&& body) {
+    stop_.store(false);
+    thread_ = std::thread(std::forward<Body>(body));
+  }
+  bool stop() noexcept {
+    if (!thread_.joinable()) return false;
+    stop_.store(true);
+    thread_.join();
+    return true;
+  }
+  const std::atomic<bool>& stopping() const noexcept { return stop_; }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
 // Sleep until `next` (monotonic) in steps of at most 50 ms, returning early when stop is set;
 // then advance next by period. Returns false when stopped.
 bool sleep_until_next(timespec& next, double period, const std::atomic<bool>& stop) noexcept {
@@ -122,23 +149,18 @@ struct DepthPublisher::Impl {
     wMc_ = sim::camera_pose(mount, scene);
   }
   void start() {
-    stop_.store(false);
-    thread_ = std::thread([this] { loop(); });
+    worker_.start([this] { loop(); });
   }
-  void stop() noexcept {
-    if (!thread_.joinable()) return;
-    stop_.store(true);
-    thread_.join();
-  }
+  void stop() noexcept { worker_.stop(); }
   std::uint64_t published() const noexcept { return published_.load(); }
 
   void loop() noexcept {
     const double period = 1.0 / params_.publish_rate;
     timespec next;
     clock_gettime(CLOCK_MONOTONIC, &next);
-    while (!stop_.load()) {
+    while (!worker_.stopping().load()) {
       publish_once();
-      if (!sleep_until_next(next, period, stop_)) return;
+      if (!sleep_until_next(next, period, worker_.stopping())) return;
     }
   }
   void publish_once() noexcept {
@@ -163,10 +185,9 @@ struct DepthPublisher::Impl {
   FrameWriter writer_;
   const StationClock& clock_;
   const EventSink& events_;
-  std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> published_{0};
-  std::thread thread_;
   JointSnapshot& snapshot_;
+  Worker worker_;  // last: joined first
 };
 
 DepthPublisher::DepthPublisher(const DepthBackendParams& d,
@@ -292,13 +313,10 @@ struct KinectDepth::Impl {
   }
 
   void start() {
-    stop_.store(false);
-    thread_ = std::thread([this] { loop(); });
+    worker_.start([this] { loop(); });
   }
   void stop() noexcept {
-    if (!thread_.joinable()) return;
-    stop_.store(true);
-    thread_.join();
+    if (!worker_.stop()) return;
     kinect_->stop();
   }
 
@@ -342,7 +360,7 @@ struct KinectDepth::Impl {
     bool ended = false;
     timespec next;
     clock_gettime(CLOCK_MONOTONIC, &next);
-    while (!stop_.load()) {
+    while (!worker_.stopping().load()) {
       if (!ended) {
         if (kinect_->poll(0.1) != Status::kOk) {
           ended = true;
@@ -350,7 +368,7 @@ struct KinectDepth::Impl {
                          static_cast<unsigned long long>(frames_.load()), kinect_->last_error());
           clock_gettime(CLOCK_MONOTONIC, &next);
         }
-      } else if (!sleep_until_next(next, period, stop_)) {
+      } else if (!sleep_until_next(next, period, worker_.stopping())) {
         return;
       }
       const bool have_q = snapshot_.load(q_);
@@ -412,11 +430,10 @@ struct KinectDepth::Impl {
   const StationClock& clock_;
   const EventSink& events_;
   std::unique_ptr<hw::KinectDriver> kinect_;
-  std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> frames_{0};
   std::uint64_t published_ = 0;
-  std::thread thread_;
   JointSnapshot& snapshot_;
+  Worker worker_;  // last: joined first
 };
 
 KinectDepth::KinectDepth(const DepthBackendParams& d, const perception::DepthCameraModel& camera,
