@@ -18,6 +18,7 @@
 #include "skinaid/skin/layout_io.hpp"
 
 #include "support/aid_fixtures.hpp"
+#include "support/skin_capture_fixtures.hpp"
 
 using namespace skinaid;
 using namespace skinaid::vision;
@@ -154,29 +155,17 @@ TEST(Capture, DepthFramesRoundTripAsSixteenBitPgm) {
 }
 
 TEST(Capture, SkinPartRoundTripsAndOldCapturesStillLoad) {
-  const sim::Scene scene =
-      sim::load_scene(std::string(SKINAID_SOURCE_DIR) + "/scenes/fridge/scene.yaml");
-  const model::RobotConfig rc = model::robot_config_from(calib("robots/asibot5.yaml"));
-  const model::Model m = model::load_urdf_file(rc.urdf, rc.chain);
-  const skin::SkinLayout layout = skin::load_layout(calib("skins/asibot5-exp1.yaml"));
-  Eigen::VectorXd q_rest(5), lo(5), hi(5);
-  q_rest << 0, -0.84, 2.5, -0.09, 0;
-  lo << -0.5, -0.4, 0.5, -0.7, -1.2;
-  hi << 0.5, 0.9, 2.3, 0.7, 1.2;
+  const skinaid::testing::FridgeSkinCaptureSetup setup;
+  const sim::Scene& scene = setup.scene;
   SkinHardwareSim hw;
-  SkinCapture skin;
-  std::vector<perception::DepthImage> frames;
-  Eigen::VectorXd gain, offset;
-  simulate_skin_capture(scene, m, layout, calib("sensors"), calib("cameras/kinect-v1.yaml"),
-                        "behind_user", 2, q_rest, lo, hi, 30, hw, 5, skin, frames, gain, offset);
+  skinaid::testing::SimulatedSkinCapture sim_capture = setup.simulate(2, 30, hw, 5);
+  SkinCapture& skin = sim_capture.skin;
+  const std::vector<perception::DepthImage>& frames = sim_capture.frames;
+  const Eigen::VectorXd& gain = sim_capture.gain;
   ASSERT_EQ(skin.q.size(), 30u);
   ASSERT_EQ(frames.size(), 2u);
   ASSERT_EQ(skin.sensor_ids.size(), static_cast<std::size_t>(gain.size()));
   EXPECT_GT(gain.maxCoeff() - gain.minCoeff(), 0.05);  // perturbed, seeded
-  skin.robot = "robots/asibot5.yaml";
-  skin.layout = "skins/asibot5-exp1.yaml";
-  skin.sensors = "sensors";
-  skin.depth_camera = "cameras/kinect-v1.yaml";
   // Skin only (no images), then load it back.
   const std::string dir = fresh_dir("skin");
   write_capture(dir, TagBoard{}, {}, {}, "test", &skin, &frames);
@@ -261,8 +250,5 @@ TEST(Capture, SkinPartRoundTripsAndOldCapturesStillLoad) {
                ConfigError);
   // Unknown scene camera or sensor for the simulation.
   hw.rotated = "no_such_sensor";
-  EXPECT_THROW(
-      simulate_skin_capture(scene, m, layout, calib("sensors"), calib("cameras/kinect-v1.yaml"),
-                            "behind_user", 1, q_rest, lo, hi, 5, hw, 5, skin, frames, gain, offset),
-      ConfigError);
+  EXPECT_THROW(setup.simulate(1, 5, hw, 5), ConfigError);
 }

@@ -24,6 +24,7 @@
 #include "skinaid/skin/layout_io.hpp"
 #include "skinaid/vision/capture.hpp"
 #include "support/aid_fixtures.hpp"
+#include "support/skin_capture_fixtures.hpp"
 
 using namespace skinaid;
 using skinaid::testing::calib;
@@ -163,27 +164,13 @@ TEST(SkinCalibration, RecoversResponsesAndFlagsTheMisalignedSensor) {
 // rule missed the rotated sensor). The misaligned sensor is flagged (a tilted direction explains
 // its readings far better), no correctly mounted one is, and the gains are within 5 %.
 TEST(SkinCalibration, FromACaptureOnDisk) {
-  const sim::Scene scene =
-      sim::load_scene(std::string(SKINAID_SOURCE_DIR) + "/scenes/fridge/scene.yaml");
-  const model::RobotConfig rc = model::robot_config_from(calib("robots/asibot5.yaml"));
-  const model::Model m = model::load_urdf_file(rc.urdf, rc.chain);
-  const skin::SkinLayout layout = skin::load_layout(calib("skins/asibot5-exp1.yaml"));
-  Eigen::VectorXd q_rest(5), lo(5), hi(5);
-  q_rest << 0, -0.84, 2.5, -0.09, 0;
-  lo << -0.5, -0.4, 0.5, -0.7, -1.2;
-  hi << 0.5, 0.9, 2.3, 0.7, 1.2;
   vision::SkinHardwareSim hw;
   hw.rotated = "link5_p1";
-  vision::SkinCapture skin;
-  std::vector<perception::DepthImage> frames;
-  Eigen::VectorXd gain, offset;
-  vision::simulate_skin_capture(scene, m, layout, calib("sensors"), calib("cameras/kinect-v1.yaml"),
-                                "behind_user", 5, q_rest, lo, hi, 1200, hw, 3, skin, frames, gain,
-                                offset);
-  skin.robot = "robots/asibot5.yaml";
-  skin.layout = "skins/asibot5-exp1.yaml";
-  skin.sensors = "sensors";
-  skin.depth_camera = "cameras/kinect-v1.yaml";
+  const skinaid::testing::SimulatedSkinCapture sim_capture =
+      skinaid::testing::FridgeSkinCaptureSetup{}.simulate(5, 1200, hw, 3);
+  const vision::SkinCapture& skin = sim_capture.skin;
+  const std::vector<perception::DepthImage>& frames = sim_capture.frames;
+  const Eigen::VectorXd& gain = sim_capture.gain;
   const std::string dir = std::string(SKINAID_BINARY_DIR) + "/capture_skin_calibration";
   std::filesystem::remove_all(dir);
   vision::write_capture(dir, vision::TagBoard{}, {}, {}, "test", &skin, &frames);
