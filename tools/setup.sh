@@ -22,7 +22,7 @@ packages=(
   libceres-dev libnanoflann-dev libboost-dev liborocos-kdl-dev
   python3-matplotlib python3-numpy
   gcc-avr avr-libc
-  libx11-dev libssl-dev libjpeg62-turbo-dev
+  libx11-dev libssl-dev libjpeg62-turbo-dev libopenni2-dev
   clang libclang-rt-14-dev
 )
 
