@@ -88,6 +88,7 @@ include(hw/i2c.cmake)   # I2C bus (i2c-dev, TCA9548A mux), Si1143 driver, Si1143
 include(hw/link.cmake)  # link-board frame protocol, termios serial port, board link, board emulator
 include(hw/input.cmake) # operator input devices (SpaceMouse, evdev, keyboard, scripted), ALSA out
 include(hw/skin.cmake)  # hardware skin: samples from drivers -> aid signals, fault gate
+include(hw/openni2.cmake) # optional OpenNI2 depth driver (SKINAID_WITH_OPENNI2), tests via a sim driver
 
 # net: operator and robot stations on Cyclone DDS (issue 9), one fragment per part. net.cmake
 # creates skinaid_net; the others add their sources and dependencies to it.

@@ -1,7 +1,8 @@
 // skinaid perceive: the depth pipeline (perception::DepthMapper) on simulated frames (or a
 // fakenect recording): depth image -> organised cloud -> robot self-filter -> crop box -> voxel
 // grid -> occupancy map -> distance field; writes the cloud (PCD), the map (OctoMap .bt) and PNGs
-// of the depth image and of a horizontal map slice.
+// of the depth image and of a horizontal map slice. With --openni2 [URI] the frames come from an
+// OpenNI2 device or .oni recording (hw/openni2.hpp; built when SKINAID_WITH_OPENNI2 is ON).
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <opencv2/imgcodecs.hpp>
@@ -15,6 +16,9 @@
 #include "commands.hpp"
 #include "skinaid/core/clock.hpp"
 #include "skinaid/hw/kinect.hpp"
+#ifdef SKINAID_HAVE_OPENNI2
+#include "skinaid/hw/openni2.hpp"
+#endif
 #include "skinaid/model/kinematics.hpp"
 #include "skinaid/model/robot_config.hpp"
 #include "skinaid/model/urdf_loader.hpp"
@@ -78,6 +82,7 @@ void write_slice_png(const perception::OccupancyGrid& grid, double z, const std:
 void add_perceive_command(CLI::App& app) {
   struct Args {
     std::string scene, camera = "kinect-static", camera_model, mount, robot, q, out, fakenect;
+    std::string openni2;  // device URI or .oni path; empty: any device
     int frames = 3;
     double resolution = 0.02, padding = 0.02, leaf = 0.01, slice_z = NAN, max_range = 0.0;
     std::uint64_t seed = 1;
@@ -109,12 +114,38 @@ void add_perceive_command(CLI::App& app) {
   cmd->add_flag("--no-noise", a->no_noise, "noise-free frames");
   cmd->add_flag("--discretize", a->discretize,
                 "one ray per endpoint voxel in the map update (faster; OctoMap's discretize)");
-  cmd->add_option("--fakenect", a->fakenect,
-                  "replay this fakenect recording through libfreenect instead of simulating "
-                  "(run with LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/fakenect)")
-      ->check(CLI::ExistingDirectory);
+  CLI::Option* fakenect_opt =
+      cmd->add_option("--fakenect", a->fakenect,
+                      "replay this fakenect recording through libfreenect instead of simulating "
+                      "(run with LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/fakenect)")
+          ->check(CLI::ExistingDirectory);
+  CLI::Option* openni2_opt =
+      cmd->add_option("--openni2", a->openni2,
+                      "read depth frames from an OpenNI2 device instead of simulating: a device "
+                      "URI, an .oni recording (played back completely), or nothing for the first "
+                      "device; live devices give --frames frames; the camera model comes from "
+                      "the device (640x480 1 mm mode, intrinsics from its field of view)")
+          ->expected(0, 1)
+          ->excludes(fakenect_opt);
   cmd->add_option("--out", a->out, "output directory")->required();
-  cmd->callback([a] {
+  cmd->callback([a, openni2_opt] {
+    const bool use_openni2 = openni2_opt->count() > 0;
+#ifdef SKINAID_HAVE_OPENNI2
+    // Open the device first: its camera model replaces the camera file's.
+    std::unique_ptr<hw::OpenNI2Depth> openni2;
+    if (use_openni2) {
+      hw::OpenNI2Config oc;
+      oc.uri = a->openni2;
+      oc.playback_speed = -1.0;  // recordings: one frame per read, none dropped
+      oc.playback_repeat = false;
+      openni2 = std::make_unique<hw::OpenNI2Depth>(oc);
+    }
+#else
+    if (use_openni2)
+      throw std::runtime_error(
+          "--openni2: this skinaid was built without OpenNI2 (SKINAID_WITH_OPENNI2=OFF; install "
+          "libopenni2-dev and reconfigure)");
+#endif
     const sim::Scene scene = sim::load_scene(a->scene);
     const sim::SceneGeometry geo(scene);
     const model::RobotConfig rc = model::robot_config_from(a->robot);
@@ -140,7 +171,12 @@ void add_perceive_command(CLI::App& app) {
         !a->camera_model.empty()
             ? a->camera_model
             : calib_dir() + (pmd ? "/cameras/pmd-nano.yaml" : "/cameras/kinect-v1.yaml");
+#ifdef SKINAID_HAVE_OPENNI2
+    const perception::DepthCameraModel cam =
+        openni2 ? openni2->camera_model() : perception::load_camera_model(model_file);
+#else
     const perception::DepthCameraModel cam = perception::load_camera_model(model_file);
+#endif
     perception::CameraMount mount;
     std::string mount_text = a->mount;
     if (mount_text.empty())
@@ -189,8 +225,25 @@ void add_perceive_command(CLI::App& app) {
     perception::DepthImage depth;
     std::size_t frames = 0;
     double t_pipeline = 0.0;
-    for (int f = 0; kinect ? true : f < a->frames; ++f) {
-      if (kinect) {
+#ifdef SKINAID_HAVE_OPENNI2
+    const bool until_end = openni2 && openni2->is_playback();
+#else
+    const bool until_end = false;
+#endif
+    for (int f = 0; kinect || until_end ? true : f < a->frames; ++f) {
+#ifdef SKINAID_HAVE_OPENNI2
+      if (openni2) {
+        hw::OpenNI2FrameInfo info;
+        const Status st = openni2->read_depth(depth, &info, 2.0);
+        if (st == Status::kTimeout && until_end) break;  // end of the recording
+        if (st != Status::kOk)
+          throw std::runtime_error("--openni2: reading depth frame " + std::to_string(frames + 1) +
+                                   " from " + openni2->uri() + " failed: " + to_string(st));
+      }
+#endif
+      if (use_openni2) {
+        // the frame was read above
+      } else if (kinect) {
         if (kinect->poll(1.0) != Status::kOk) break;  // end of the recording
         hw::FrameInfo info;
         if (kinect->latest_depth(depth, &info) != Status::kOk ||
@@ -229,10 +282,14 @@ void add_perceive_command(CLI::App& app) {
         "  map %dx%dx%d at %.3f m: %zu occupied, %zu free, %zu unknown voxels\n"
         "  pipeline %.1f ms per frame (cloud, filters, self-filter, map, distance field)\n"
         "  wrote %s/cloud.pcd, map.bt (%zu voxels), depth.png, map_slice.png (z = %.2f m)\n",
-        frames, kinect ? "fakenect" : a->camera.c_str(), depth.width, depth.height,
-        depth.valid_count(), removed, a->padding, points, a->leaf, grid.dims().x(), grid.dims().y(),
-        grid.dims().z(), grid.resolution(), occ, fre, grid.size() - occ - fre,
-        1e3 * t_pipeline / static_cast<double>(frames), a->out.c_str(), bt, z);
+        frames,
+        kinect        ? "fakenect"
+        : use_openni2 ? "openni2"
+                      : a->camera.c_str(),
+        depth.width, depth.height, depth.valid_count(), removed, a->padding, points, a->leaf,
+        grid.dims().x(), grid.dims().y(), grid.dims().z(), grid.resolution(), occ, fre,
+        grid.size() - occ - fre, 1e3 * t_pipeline / static_cast<double>(frames), a->out.c_str(), bt,
+        z);
   });
 }
 
