@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Run the whole skinaid test suite: set up (packages, configure, build), then every CTest test
-# except those labelled `hardware`. The last line is the summary: "N passed, M failed".
+# except those labelled `hardware`. The last line is the summary: "N passed, M failed" (plus
+# ", K skipped" when tests skipped themselves).
 #   tools/test.sh                 # everything
 #   tools/test.sh -R kinematics   # extra arguments go to ctest
 set -uo pipefail
@@ -19,5 +20,11 @@ if [ -z "$total" ]; then
   echo "0 passed, 1 failed (ctest did not run)"
   exit 1
 fi
-echo "$((total - failed)) passed, $failed failed"
+# Tests that skipped themselves (GTEST_SKIP) are listed by ctest as "(Skipped)"; not counted as passed.
+skipped=$(sed -n '/The following tests did not run:/,$p' "$log" | grep -c '(Skipped)' || true)
+if [ "${skipped:-0}" -gt 0 ]; then
+  echo "$((total - failed - skipped)) passed, $failed failed, $skipped skipped"
+else
+  echo "$((total - failed)) passed, $failed failed"
+fi
 exit "$rc"
