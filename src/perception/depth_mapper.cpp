@@ -1,6 +1,8 @@
 #include "skinaid/perception/depth_mapper.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace skinaid::perception {
@@ -30,6 +32,140 @@ DepthMapper::DepthMapper(const DepthCameraModel& camera, const model::Model& mod
   params.validate().throw_if_any("invalid depth mapper parameters");
   crop_.min = box_w.min().cast<float>();
   crop_.max = box_w.max().cast<float>();
+  const Intrinsics& k = camera.intrinsics;
+  const int s = params.stride;
+  organised_.resize(static_cast<std::uint32_t>((k.width + s - 1) / s),
+                    static_cast<std::uint32_t>((k.height + s - 1) / s));
+  organised_.is_dense = false;
+  cropped_.points.reserve(organised_.size());
+  upper_.points.reserve(organised_.size());
+  ray_x_.resize(static_cast<std::size_t>(k.width));
+  ray_y_.resize(static_cast<std::size_t>(k.height));
+  for (int u = 0; u < k.width; ++u)
+    ray_x_[static_cast<std::size_t>(u)] = camera.pixel_ray(u, 0).x();
+  for (int v = 0; v < k.height; ++v)
+    ray_y_[static_cast<std::size_t>(v)] = camera.pixel_ray(0, v).y();
+  row_lo_.assign(static_cast<std::size_t>(k.height), 0);
+  row_hi_.assign(static_cast<std::size_t>(k.height), -1);
+}
+
+void DepthMapper::robot_rows(const Eigen::Isometry3d& wMc) noexcept {
+  // The image rectangle of each primitive's bounding sphere grown by the padding (every point the
+  // self-filter can remove lies in one: RobotGeometry::closer_than tests only points inside these
+  // spheres), as one column interval per image row. For a point (x, z) of the camera-frame box
+  // [c - r, c + r] with z > 0, x / z is extreme at the box's corners.
+  const Intrinsics& k = camera_.intrinsics;
+  std::fill(row_lo_.begin(), row_lo_.end(), k.width);
+  std::fill(row_hi_.begin(), row_hi_.end(), -1);
+  if (!robot_.posed() || robot_.size() == 0) return;
+  const Eigen::Isometry3d cMw = wMc.inverse(Eigen::Isometry);
+  for (const RobotGeometry::Primitive& g : robot_.primitives()) {
+    const Eigen::Vector3d c = cMw * g.centre_w;
+    const double r = (g.bound + params_.padding) * (1.0 + 1e-9) + 1e-9;
+    int u0 = 0, u1 = k.width - 1, v0 = 0, v1 = k.height - 1;
+    if (c.z() - r > 1e-6) {
+      const double zn = c.z() - r, zf = c.z() + r;
+      const double xlo = std::min((c.x() - r) / zn, (c.x() - r) / zf);
+      const double xhi = std::max((c.x() + r) / zn, (c.x() + r) / zf);
+      const double ylo = std::min((c.y() - r) / zn, (c.y() - r) / zf);
+      const double yhi = std::max((c.y() + r) / zn, (c.y() + r) / zf);
+      // One pixel of margin for rounding; clamped before the conversion to int.
+      auto clamp_px = [](double x, int n) {
+        return static_cast<int>(std::min(std::max(x, -1.0), static_cast<double>(n)));
+      };
+      u0 = std::max(0, clamp_px(std::floor(k.fx * xlo + k.cx) - 1.0, k.width));
+      u1 = std::min(k.width - 1, clamp_px(std::ceil(k.fx * xhi + k.cx) + 1.0, k.width));
+      v0 = std::max(0, clamp_px(std::floor(k.fy * ylo + k.cy) - 1.0, k.height));
+      v1 = std::min(k.height - 1, clamp_px(std::ceil(k.fy * yhi + k.cy) + 1.0, k.height));
+    }
+    for (int v = v0; v <= v1; ++v) {
+      row_lo_[static_cast<std::size_t>(v)] = std::min(row_lo_[static_cast<std::size_t>(v)], u0);
+      row_hi_[static_cast<std::size_t>(v)] = std::max(row_hi_[static_cast<std::size_t>(v)], u1);
+    }
+  }
+}
+
+std::size_t DepthMapper::front_end(const DepthImage& depth, const Eigen::Isometry3d& wMc) noexcept {
+  // Back-projection, self-filter, crop box and exclusion box in one pass over the image, the
+  // same arithmetic as depth_to_cloud(_strided), SelfFilter::filter, crop_box and the exclusion
+  // test in sequence (tested point for point), without the intermediate clouds. The image rows
+  // are split in two halves, on two threads when allowed (run_parts); the second half's points
+  // are appended after the first's, so the cloud is the same either way.
+  robot_rows(wMc);
+  cropped_.points.clear();  // keeps the capacity reserved at construction (a full image)
+  upper_.points.clear();
+  const int rows = (camera_.intrinsics.height + params_.stride - 1) / params_.stride;
+  struct Part {
+    DepthMapper* self;
+    const DepthImage* depth;
+    const Eigen::Isometry3d* wMc;
+    int row_split;  // first organised row of part 1
+    std::size_t valid[2], removed[2], excluded[2];
+  };
+  Part part{this, &depth, &wMc, rows / 2, {0, 0}, {0, 0}, {0, 0}};
+  const ParallelJob job = [](void* ctx, int which) {
+    Part& pt = *static_cast<Part*>(ctx);
+    DepthMapper& m = *pt.self;
+    const Intrinsics& k = m.camera_.intrinsics;
+    const int s = m.params_.stride;
+    constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+    const float x0 = m.crop_.min.x(), y0 = m.crop_.min.y(), z0 = m.crop_.min.z();
+    const float x1 = m.crop_.max.x(), y1 = m.crop_.max.y(), z1 = m.crop_.max.z();
+    const bool exclude = !m.exclusion_.isEmpty();
+    const double padding = m.params_.padding;
+    const Eigen::Isometry3d& cam_pose = *pt.wMc;
+    const float* data = pt.depth->data.data();
+    auto& out = which == 0 ? m.cropped_.points : m.upper_.points;
+    const std::size_t cols = m.organised_.width;
+    const int r0 = which == 0 ? 0 : pt.row_split;
+    const int r1 = which == 0 ? pt.row_split : static_cast<int>(m.organised_.height);
+    std::size_t valid = 0, removed = 0, excluded = 0;
+    for (int r = r0; r < r1; ++r) {
+      const int v = r * s;
+      const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(k.width);
+      const double ry = m.ray_y_[static_cast<std::size_t>(v)];
+      const int rlo = m.row_lo_[static_cast<std::size_t>(v)],
+                rhi = m.row_hi_[static_cast<std::size_t>(v)];
+      pcl::PointXYZ* org = m.organised_.points.data() + static_cast<std::size_t>(r) * cols;
+      for (int u = 0; u < k.width; u += s, ++org) {
+        const float z = data[row + static_cast<std::size_t>(u)];
+        pcl::PointXYZ& p = *org;
+        if (!std::isfinite(z)) {
+          p.x = p.y = p.z = kNaN;
+          continue;
+        }
+        ++valid;
+        const double zd = static_cast<double>(z);
+        const Eigen::Vector3d q =
+            cam_pose * Eigen::Vector3d(zd * m.ray_x_[static_cast<std::size_t>(u)], zd * ry, zd);
+        p.x = static_cast<float>(q.x());
+        p.y = static_cast<float>(q.y());
+        p.z = static_cast<float>(q.z());
+        if (u >= rlo && u <= rhi && m.robot_.closer_than(Eigen::Vector3d(p.x, p.y, p.z), padding)) {
+          p.x = p.y = p.z = kNaN;
+          ++removed;
+          continue;
+        }
+        if (!(p.x >= x0 && p.x <= x1 && p.y >= y0 && p.y <= y1 && p.z >= z0 && p.z <= z1)) continue;
+        if (exclude && m.exclusion_.contains(Eigen::Vector3d(p.x, p.y, p.z))) {
+          ++excluded;
+          continue;
+        }
+        out.push_back(p);  // within the capacity reserved at construction
+      }
+    }
+    pt.valid[which] = valid;
+    pt.removed[which] = removed;
+    pt.excluded[which] = excluded;
+  };
+  run_parts(job, &part, true);
+  cropped_.points.insert(cropped_.points.end(), upper_.points.begin(), upper_.points.end());
+  cropped_.width = static_cast<std::uint32_t>(cropped_.points.size());
+  cropped_.height = 1;
+  cropped_.is_dense = true;
+  stats_.self_removed = part.removed[0] + part.removed[1];
+  stats_.excluded = part.excluded[0] + part.excluded[1];
+  return part.valid[0] + part.valid[1];
 }
 
 Status DepthMapper::process(const DepthImage& depth, const Eigen::Isometry3d& wMc,
@@ -41,29 +177,14 @@ Status DepthMapper::process(const DepthImage& depth, const Eigen::Isometry3d& wM
   if (!data.valid) return Status::kNotReady;
   if (!wMc.matrix().allFinite() || !wMb.matrix().allFinite()) return Status::kNonFinite;
   if (!robot_.update(data, wMb)) return Status::kNotReady;
-  stats_.valid_pixels =
-      params_.stride > 1 ? depth_to_cloud_strided(camera_, depth, wMc, params_.stride, organised_)
-                         : depth_to_cloud(camera_, depth, wMc, organised_);
-  stats_.self_removed = self_.filter(robot_, organised_);
-  crop_box(organised_, crop_, cropped_);
-  stats_.excluded = 0;
-  if (!exclusion_.isEmpty()) {
-    std::size_t kept = 0;
-    for (const pcl::PointXYZ& p : cropped_.points) {
-      if (exclusion_.contains(Eigen::Vector3d(p.x, p.y, p.z))) continue;
-      cropped_.points[kept++] = p;
-    }
-    stats_.excluded = cropped_.size() - kept;
-    cropped_.points.resize(kept);
-    cropped_.width = static_cast<std::uint32_t>(kept);
-    cropped_.height = 1;
-  }
+  stats_.valid_pixels = front_end(depth, wMc);
   const Cloud* to_insert = &cropped_;
   if (params_.leaf > 0.0) {
     voxel_grid(cropped_, static_cast<float>(params_.leaf), filtered_);
     to_insert = &filtered_;
   }
-  grid_.insert(*to_insert, wMc.translation(), camera_.max_range, params_.discretize);
+  grid_.insert(*to_insert, wMc.translation(), camera_.max_range, params_.discretize,
+               params_.thin_rays);
   update_field();
   stats_.points = to_insert->size();
   ++stats_.frames;

@@ -115,8 +115,13 @@ class Helper {
 
 std::atomic<bool> g_parallel{true};
 
+// Below this many points an insert runs on the caller alone (waking the helper costs more).
+constexpr std::size_t kParallelPoints = 4096;
+
+}  // namespace
+
 // Runs job(ctx, 0) and job(ctx, 1), on two threads when allowed.
-void run_parts(Helper::Job job, void* ctx, bool large) noexcept {
+void run_parts(ParallelJob job, void* ctx, bool large) noexcept {
   if (large && g_parallel.load(std::memory_order_relaxed)) {
     Helper::get().run(job, ctx);
   } else {
@@ -124,11 +129,6 @@ void run_parts(Helper::Job job, void* ctx, bool large) noexcept {
     job(ctx, 1);
   }
 }
-
-// Below this many points an insert runs on the caller alone (waking the helper costs more).
-constexpr std::size_t kParallelPoints = 4096;
-
-}  // namespace
 
 void set_parallel(bool enabled) noexcept {
   g_parallel.store(enabled, std::memory_order_relaxed);
@@ -190,6 +190,11 @@ OccupancyGrid::OccupancyGrid(const Eigen::AlignedBox3d& box_w, const OccupancyPa
   const std::size_t n = static_cast<std::size_t>(total);
   cells_.assign(n, Cell{});
   hit_list_.assign(std::min<std::size_t>(n, kHitListCapacity), 0u);
+  hit_level_.assign(hit_list_.size(), 0u);
+  for (int l = 1; l <= kThinLevels; ++l) {
+    thin_dims_[l] = ((dims_.array() - 1) / (1 << l) + 1).matrix();
+    thin_stamps_[l].assign(static_cast<std::size_t>(thin_dims_[l].prod()), 0u);
+  }
   hit_ = logit(params.prob_hit);
   miss_ = logit(params.prob_miss);
   lo_ = logit(params.clamp_min);
@@ -242,6 +247,7 @@ void OccupancyGrid::next_stamp() noexcept {
   // observed voxels keep stamp 1 (observed, not in this insert).
   if (insert_ >= 0x3ffffffeu) {
     for (Cell& c : cells_) c.stamp = c.stamp != 0 ? 1u : 0u;
+    for (auto& stamps : thin_stamps_) std::fill(stamps.begin(), stamps.end(), 0u);
     insert_ = 0;
   }
   ++insert_;
@@ -250,9 +256,16 @@ void OccupancyGrid::next_stamp() noexcept {
 // Thread-safe across the two parts of one insert: the stamp is read and claimed atomically, and
 // only the part that claims a voxel updates its log-odds (once per insert, from the value before
 // the insert, so the result does not depend on which part claims it).
+template <bool kAtomic>
 inline void OccupancyGrid::miss(std::size_t idx) noexcept {
   Cell& c = cells_[idx];
   const std::uint32_t s = 4u * insert_;
+  if (!kAtomic) {  // one thread: plain read and write (a locked compare-exchange costs more)
+    if (c.stamp >= s) return;
+    c.stamp = s + 2u;
+    c.log_odds = std::max(lo_, c.log_odds + miss_);
+    return;
+  }
   std::uint32_t old = __atomic_load_n(&c.stamp, __ATOMIC_RELAXED);
   if (old >= s) return;  // already hit or missed in this insert
   if (!__atomic_compare_exchange_n(&c.stamp, &old, s + 2u, false, __ATOMIC_RELAXED,
@@ -264,11 +277,12 @@ inline void OccupancyGrid::miss(std::size_t idx) noexcept {
 // Amanatides & Woo (1987) traversal of the segment a -> b, clipped to the grid box. Every voxel
 // crossed gets a miss except the one containing b (OctoMap's computeRayKeys leaves the end key
 // out, for hits and for max-range ends alike).
-void OccupancyGrid::trace(const Eigen::Vector3d& a, const Eigen::Vector3d& b) noexcept {
+template <bool kAtomic>
+void OccupancyGrid::trace(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double s0) noexcept {
   const Eigen::Vector3d d = b - a;
   // One division per axis and ray (the reciprocal), multiplications after that.
   double inv_d[3] = {0.0, 0.0, 0.0};
-  double t0 = 0.0, t1 = 1.0;
+  double t0 = s0, t1 = 1.0;
   for (int ax = 0; ax < 3; ++ax) {
     if (d[ax] == 0.0) {
       if (a[ax] < box_.min()[ax] || a[ax] >= box_.max()[ax]) return;
@@ -312,64 +326,103 @@ void OccupancyGrid::trace(const Eigen::Vector3d& a, const Eigen::Vector3d& b) no
   // unless the segment was clipped at the grid boundary (t1 < 1), where it is cleared.
   const bool clear_last = t1 < 1.0;
   std::size_t idx = index(cur[0], cur[1], cur[2]);
+  const std::uintptr_t base = reinterpret_cast<std::uintptr_t>(cells_.data());
   // One branch per step with the state in registers (indexing t_max by the axis is slower).
   double tx = t_max[0], ty = t_max[1], tz = t_max[2];
   int cx = cur[0], cy = cur[1], cz = cur[2];
   for (;;) {
+    // The next voxel is one of three neighbours; the one along x usually shares the cache line,
+    // the ones along y and z are fetched ahead (the grid is mostly outside the caches; a lower
+    // median in 5 of 7 alternating runs of a discretized insert, by 1-9 %, on a noisy machine).
+    // (integer addresses: a neighbour may lie outside the grid, where no pointer may point)
+    __builtin_prefetch(reinterpret_cast<const void*>(
+        base +
+        static_cast<std::uintptr_t>(static_cast<std::ptrdiff_t>(idx) + stride[1]) * sizeof(Cell)));
+    __builtin_prefetch(reinterpret_cast<const void*>(
+        base +
+        static_cast<std::uintptr_t>(static_cast<std::ptrdiff_t>(idx) + stride[2]) * sizeof(Cell)));
     if (tx < ty && tx < tz) {
       if (tx > t1) break;
-      miss(idx);
+      miss<kAtomic>(idx);
       cx += step[0];
       if (static_cast<unsigned>(cx) >= static_cast<unsigned>(n[0])) return;
       idx = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(idx) + stride[0]);
       tx += t_delta[0];
     } else if (ty < tz) {
       if (ty > t1) break;
-      miss(idx);
+      miss<kAtomic>(idx);
       cy += step[1];
       if (static_cast<unsigned>(cy) >= static_cast<unsigned>(n[1])) return;
       idx = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(idx) + stride[1]);
       ty += t_delta[1];
     } else {
       if (tz > t1) break;
-      miss(idx);
+      miss<kAtomic>(idx);
       cz += step[2];
       if (static_cast<unsigned>(cz) >= static_cast<unsigned>(n[2])) return;
       idx = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(idx) + stride[2]);
       tz += t_delta[2];
     }
   }
-  if (clear_last) miss(idx);
+  if (clear_last) miss<kAtomic>(idx);
 }
 
-std::size_t OccupancyGrid::insert(const pcl::PointCloud<pcl::PointXYZ>& world_cloud,
-                                  const Eigen::Vector3d& sensor_origin_w, double max_range,
-                                  bool discretize) noexcept {
-  if (!sensor_origin_w.allFinite() || !(max_range > 0.0)) return 0;
-  next_stamp();
+std::size_t OccupancyGrid::mark_hits(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                                     const Eigen::Vector3d& origin, double max_range,
+                                     std::size_t capacity, bool thin, std::size_t& listed,
+                                     std::size_t& per_point) noexcept {
   const std::uint32_t hit_stamp = 4u * insert_;
   const double max2 = max_range * max_range;
   std::size_t used = 0;
-  // Hits first, so that a voxel both hit and crossed in this scan counts as hit only. With
-  // discretize, each newly hit voxel goes into the hit list (its stamp then says "hit, ray
-  // taken"), so that the rays need no second pass over the points; only points beyond max range,
-  // endpoints outside the grid and voxels that did not fit in the list need one.
-  std::size_t listed = 0, per_point = 0;
-  const std::size_t capacity = discretize ? hit_list_.size() : 0;
-  for (const pcl::PointXYZ& q : world_cloud.points) {
+  // Neighbouring pixels mostly fall into the same voxel, and the next image rows into the voxels
+  // of this one: a small direct-mapped table of the voxels hit last (on the stack, in L1) skips
+  // them without touching the grid (14 MB for the benchmark's map, mostly outside the caches).
+  constexpr std::size_t kRecent = 1024;
+  std::uint32_t recent[kRecent];
+  std::fill(recent, recent + kRecent, std::numeric_limits<std::uint32_t>::max());
+  for (const pcl::PointXYZ& q : cloud.points) {
     if (!(std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z))) continue;
     ++used;
-    const Eigen::Vector3d p(q.x, q.y, q.z);
-    Eigen::Vector3i v;
-    if ((p - sensor_origin_w).squaredNorm() > max2 || !voxel_of(p, v)) {
+    const double px = q.x, py = q.y, pz = q.z;
+    const double dx = px - origin.x(), dy = py - origin.y(), dz = pz - origin.z();
+    // voxel_of(), written out (this runs once per point).
+    const double tx = px * inv_res_, ty = py * inv_res_, tz = pz * inv_res_;
+    if (dx * dx + dy * dy + dz * dz > max2 || !(tx >= kmin_.x() && tx < kmin_.x() + dims_.x()) ||
+        !(ty >= kmin_.y() && ty < kmin_.y() + dims_.y()) ||
+        !(tz >= kmin_.z() && tz < kmin_.z() + dims_.z())) {
       ++per_point;
       continue;
     }
+    auto floor_int = [](double t) {
+      const int f = static_cast<int>(t);
+      return f - (static_cast<double>(f) > t ? 1 : 0);
+    };
+    const Eigen::Vector3i v(floor_int(tx) - kmin_.x(), floor_int(ty) - kmin_.y(),
+                            floor_int(tz) - kmin_.z());
     const std::size_t idx = index(v.x(), v.y(), v.z());
+    std::uint32_t& seen = recent[idx % kRecent];
+    if (seen == idx) continue;  // hit already in this insert
+    seen = static_cast<std::uint32_t>(idx);
     Cell& c = cells_[idx];
     if (c.stamp >= hit_stamp) continue;  // hit already in this insert (no misses yet)
     c.log_odds = std::min(hi_, c.log_odds + hit_);
     if (listed < capacity) {
+      if (thin) {
+        // The first hit voxel of each coarse block of level l = 1..kThinLevels represents it:
+        // its ray starts at 2^-(l+1) of the way (at the top level, at the origin).
+        int level = 0;
+        for (int l = 1; l <= kThinLevels; ++l) {
+          const std::size_t b =
+              static_cast<std::size_t>(v.x() >> l) +
+              thin_dims_[l].x() * (static_cast<std::size_t>(v.y() >> l) +
+                                   thin_dims_[l].y() * static_cast<std::size_t>(v.z() >> l));
+          std::uint32_t& stamp = thin_stamps_[l][b];
+          if (stamp == insert_) break;  // represented already (and so is every coarser block)
+          stamp = insert_;
+          level = l;
+        }
+        hit_level_[listed] = static_cast<std::uint8_t>(level);
+      }
       hit_list_[listed++] = static_cast<std::uint32_t>(idx);
       c.stamp = hit_stamp + 1u;
     } else {
@@ -377,6 +430,24 @@ std::size_t OccupancyGrid::insert(const pcl::PointCloud<pcl::PointXYZ>& world_cl
       ++per_point;
     }
   }
+  return used;
+}
+
+std::size_t OccupancyGrid::insert(const pcl::PointCloud<pcl::PointXYZ>& world_cloud,
+                                  const Eigen::Vector3d& sensor_origin_w, double max_range,
+                                  bool discretize, bool thin_rays) noexcept {
+  if (!sensor_origin_w.allFinite() || !(max_range > 0.0)) return 0;
+  next_stamp();
+  const std::uint32_t hit_stamp = 4u * insert_;
+  const double max2 = max_range * max_range;
+  // Hits first, so that a voxel both hit and crossed in this scan counts as hit only. With
+  // discretize, each newly hit voxel goes into the hit list (its stamp then says "hit, ray
+  // taken"), so that the rays need no second pass over the points; only points beyond max range,
+  // endpoints outside the grid and voxels that did not fit in the list need one.
+  std::size_t listed = 0, per_point = 0;
+  const bool thin = discretize && thin_rays;
+  const std::size_t used = mark_hits(world_cloud, sensor_origin_w, max_range,
+                                     discretize ? hit_list_.size() : 0, thin, listed, per_point);
   // Then the rays, the points split in two halves traced in parallel (Helper): the misses of a
   // voxel are claimed by compare-exchange (miss()), so the map is the same as a serial insert.
   struct Rays {
@@ -388,6 +459,8 @@ std::size_t OccupancyGrid::insert(const pcl::PointCloud<pcl::PointXYZ>& world_cl
     std::uint32_t hit_stamp;
     bool discretize;
     std::size_t listed;
+    bool thin;
+    bool atomic;  // the two parts may run concurrently
   };
   // Without per-point rays left (the usual discretized case) the point pass is skipped.
   Rays rays{this,
@@ -398,19 +471,33 @@ std::size_t OccupancyGrid::insert(const pcl::PointCloud<pcl::PointXYZ>& world_cl
             max2,
             hit_stamp,
             discretize,
-            listed};
+            listed,
+            thin,
+            false};
+  const bool large = rays.n + 8 * listed >= kParallelPoints;
+  rays.atomic = large && g_parallel.load(std::memory_order_relaxed);
   const Helper::Job job = [](void* ctx, int part) {
     const Rays& r = *static_cast<const Rays*>(ctx);
     OccupancyGrid& g = *r.grid;
+    auto ray = [&r, &g](const Eigen::Vector3d& a, const Eigen::Vector3d& b, double s0 = 0.0) {
+      if (r.atomic) {
+        g.trace<true>(a, b, s0);
+      } else {
+        g.trace<false>(a, b, s0);
+      }
+    };
     // The listed voxels' rays, to their centres (OctoMap's discretize).
     const std::size_t lmid = r.listed / 2;
     const std::size_t nx = static_cast<std::size_t>(g.dims_.x());
     const std::size_t nxy = nx * static_cast<std::size_t>(g.dims_.y());
     for (std::size_t l = part == 0 ? 0 : lmid, e = part == 0 ? lmid : r.listed; l < e; ++l) {
       const std::size_t idx = g.hit_list_[l];
-      g.trace(r.origin,
-              g.centre(static_cast<int>(idx % nx), static_cast<int>((idx / nx) % (nxy / nx)),
-                       static_cast<int>(idx / nxy)));
+      // Thinned: level-l rays start 2^-(l+1) of the way from the origin, top-level ones at it.
+      const int level = r.thin ? g.hit_level_[l] : kThinLevels;
+      ray(r.origin,
+          g.centre(static_cast<int>(idx % nx), static_cast<int>((idx / nx) % (nxy / nx)),
+                   static_cast<int>(idx / nxy)),
+          level >= kThinLevels ? 0.0 : std::ldexp(1.0, -(level + 1)));
     }
     const std::size_t mid = r.n / 2;
     const pcl::PointXYZ* first = r.points + (part == 0 ? 0 : mid);
@@ -422,7 +509,7 @@ std::size_t OccupancyGrid::insert(const pcl::PointCloud<pcl::PointXYZ>& world_cl
       const Eigen::Vector3d d = p - r.origin;
       const double r2 = d.squaredNorm();
       if (r2 > r.max2) {
-        g.trace(r.origin, r.origin + d * (r.max_range / std::sqrt(r2)));
+        ray(r.origin, r.origin + d * (r.max_range / std::sqrt(r2)));
         continue;
       }
       Eigen::Vector3i v;
@@ -434,13 +521,13 @@ std::size_t OccupancyGrid::insert(const pcl::PointCloud<pcl::PointXYZ>& world_cl
             !__atomic_compare_exchange_n(&c.stamp, &expected, r.hit_stamp + 1u, false,
                                          __ATOMIC_RELAXED, __ATOMIC_RELAXED))
           continue;  // this voxel's ray is traced already
-        g.trace(r.origin, g.centre(v.x(), v.y(), v.z()));
+        ray(r.origin, g.centre(v.x(), v.y(), v.z()));
       } else {
-        g.trace(r.origin, p);
+        ray(r.origin, p);
       }
     }
   };
-  run_parts(job, &rays, rays.n + 8 * listed >= kParallelPoints);
+  run_parts(job, &rays, large);
   return used;
 }
 

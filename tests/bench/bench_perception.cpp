@@ -6,17 +6,21 @@
 //!    origin, resolution, probabilities and max range, through octomap::OcTree::insertPointCloud
 //!    in the same run. Both insert into a map that already holds the frame (steady state, as in
 //!    a running pipeline). Target: ours (insert + EDT) >= 10x faster;
-//!  - agreement of occupied voxels after one frame into fresh maps, inside our grid box (OctoMap's
-//!    map is unbounded): |ours ∩ OctoMap| / |ours ∪ OctoMap|, target >= 95 %; checked and
+//!  - agreement with OctoMap's exact insert inside our grid box (OctoMap's map is unbounded), for
+//!    each of our insert modes (exact, discretized, discretized with thinned rays), after one
+//!    frame and after four noisy frames into fresh maps: occupied and free voxels,
+//!    |ours ∩ OctoMap| / |ours ∪ OctoMap|, target >= 95 % for the occupied ones; computed and
 //!    reported before timing;
+//!  - map/insert_discretized+edt, map/insert_thin+edt: our discretized insert (one ray per endpoint
+//!    voxel), without and with thinned rays, then the field, against OctoMap's exact insert (the
+//!    target's comparison, with the agreement above) and map/octomap_insertPointCloud_discretized
+//!    (OctoMap's discretize flag);
 //!  - cone/exp1: DistanceField::nearest_in_cone for all 68 IR sensors of calib/skins/asibot5-exp1
 //!    (half angle fov / 2, range = the response model's max distance, margin half a voxel
 //!    diagonal) at a seeded arm pose, sensor world poses from model FK; target <= 0.5 ms total.
-//!  - map/insert_discretized+edt vs map/octomap_insertPointCloud_discretized: the same with one
-//!    ray per endpoint voxel (OccupancyGrid::insert discretize, OctoMap's discretize flag).
 //!  - map/distance_field_steady(_full): the field alone between the maps of successive noisy
 //!    frames, incremental (the default) and full;
-//!  - pipeline/*: DepthMapper::process on four noisy frames with the arm in view, in four
+//!  - pipeline/*: DepthMapper::process on four noisy frames with the arm in view, in five
 //!    configurations (see pipeline_params); before timing, each configuration's map after the
 //!    four frames is compared with the default one's (occupied voxels, |A∩B|/|A∪B|).
 //! `--serial` turns the helper thread off (perception::set_parallel) to measure one core.
@@ -75,6 +79,53 @@ octomap::OcTree make_tree(const OccupancyParams& p) {
   t.setClampingThresMax(p.clamp_max);
   t.setOccupancyThres(p.occupancy_threshold);
   return t;
+}
+
+// Occupied and free voxels of our grid and of an OctoMap tree inside our grid box (OctoMap's map is
+// unbounded), and how many of each both maps share.
+struct Agreement {
+  std::size_t ours_occ = 0, oct_occ = 0, both_occ = 0;
+  std::size_t ours_free = 0, oct_free = 0, both_free = 0;
+  static double jaccard(std::size_t a, std::size_t b, std::size_t both) {
+    return a + b > both ? double(both) / double(a + b - both) : 1.0;
+  }
+  double occupied() const { return jaccard(ours_occ, oct_occ, both_occ); }
+  double free() const { return jaccard(ours_free, oct_free, both_free); }
+};
+
+Agreement compare(const OccupancyGrid& g, const octomap::OcTree& tree) {
+  Agreement a;
+  const Eigen::Vector3i& dims = g.dims();
+  const Eigen::Vector3i key0 = g.key_offset() + Eigen::Vector3i::Constant(32768);
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    a.ours_occ += g.state(i) == VoxelState::kOccupied ? 1 : 0;
+    a.ours_free += g.state(i) == VoxelState::kFree ? 1 : 0;
+  }
+  // OctoMap prunes: a leaf above the finest depth stands for 2^(16 - depth) voxels per side.
+  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
+    const octomap::OcTreeKey key = it.getIndexKey();  // lowest corner key of the leaf
+    const int side = 1 << (tree.getTreeDepth() - it.getDepth());
+    const bool occ = tree.isNodeOccupied(*it);
+    const VoxelState want = occ ? VoxelState::kOccupied : VoxelState::kFree;
+    int lo[3], hi[3];
+    for (int ax = 0; ax < 3; ++ax) {
+      lo[ax] = std::max(0, key[ax] - key0[ax]);
+      hi[ax] = std::min(dims[ax], key[ax] - key0[ax] + side);
+    }
+    for (int k = lo[2]; k < hi[2]; ++k)
+      for (int j = lo[1]; j < hi[1]; ++j)
+        for (int i = lo[0]; i < hi[0]; ++i) {
+          const bool same = g.state(g.index(i, j, k)) == want;
+          if (occ) {
+            ++a.oct_occ;
+            a.both_occ += same ? 1 : 0;
+          } else {
+            ++a.oct_free;
+            a.both_free += same ? 1 : 0;
+          }
+        }
+  }
+  return a;
 }
 
 struct World {
@@ -208,12 +259,13 @@ void BM_insert_edt(benchmark::State& state) {
       n ? static_cast<double>(w.field->recomputations() - recomputed) / static_cast<double>(n) : 0;
 }
 
+// Discretized insert (range 0) or discretized with thinned rays (range 1), then the field.
 void BM_insert_disc_edt(benchmark::State& state) {
   World& w = world();
   std::size_t f = 0;
   for (auto _ : state) {
     w.grid->insert(w.frames[f++ % w.frames.size()], w.wMc.translation(), kMaxRange,
-                   /*discretize=*/true);
+                   /*discretize=*/true, /*thin_rays=*/state.range(0) != 0);
     benchmark::DoNotOptimize(w.field->update(*w.grid));
   }
 }
@@ -265,10 +317,13 @@ void BM_depth_inputs(benchmark::State& state) {
 
 // Pipeline configurations: 0 default (1 cm PCL voxel grid, exact insert, whole-map field);
 // 1 discretized insert; 2 fast (no PCL voxel grid, discretized insert, field in a 0.4 m window
-// around the arm); 3 the fast one on every 2nd pixel of every 2nd row (DepthMapper stride 2).
+// around the arm); 3 the fast one on every 2nd pixel of every 2nd row (DepthMapper stride 2);
+// 4 the fast one with thinned rays (MapperParams::thin_rays).
+constexpr int kPipelineConfigs = 5;
 MapperParams pipeline_params(std::int64_t config) {
   MapperParams mp;
   mp.discretize = config != 0;
+  mp.thin_rays = config == 4;
   if (config >= 2) {
     mp.leaf = 0.0;
     mp.window = 0.4;
@@ -356,53 +411,38 @@ int main(int argc, char** argv) {
     break;
   }
   World& w = world();
-  // Agreement first: one frame into fresh maps.
-  OccupancyGrid fresh(w.box, w.params);
-  fresh.insert(w.cloud, w.wMc.translation(), kMaxRange);
-  octomap::OcTree tree = make_tree(w.params);
+  // Agreement first: one frame, then four noisy frames (fresh noise each, the static scene seen at
+  // 30 Hz) into fresh maps, ours in each insert mode against OctoMap's exact insert.
+  const Eigen::Vector3i& dims = w.grid->dims();
   const Eigen::Vector3d& o = w.wMc.translation();
-  tree.insertPointCloud(w.oct_cloud, octomap::point3d(float(o.x()), float(o.y()), float(o.z())),
-                        kMaxRange);
-  std::set<std::tuple<int, int, int>> ours, theirs;
-  const Eigen::Vector3i& dims = fresh.dims();
-  const Eigen::Vector3i key0 = fresh.key_offset() + Eigen::Vector3i::Constant(32768);
-  for (int k = 0; k < dims.z(); ++k)
-    for (int j = 0; j < dims.y(); ++j)
-      for (int i = 0; i < dims.x(); ++i)
-        if (fresh.occupied(fresh.index(i, j, k)))
-          ours.insert({i + key0.x(), j + key0.y(), k + key0.z()});
-  std::size_t oct_free_in_box = 0, free_both = 0;
-  // OctoMap prunes: a leaf above the finest depth stands for 2^(16 - depth) voxels per side.
-  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
-    const octomap::OcTreeKey key = it.getIndexKey();  // lowest corner key of the leaf
-    const int side = 1 << (tree.getTreeDepth() - it.getDepth());
-    const bool occ = tree.isNodeOccupied(*it);
-    int lo[3], hi[3];
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::max(0, key[a] - key0[a]);
-      hi[a] = std::min(dims[a], key[a] - key0[a] + side);
-    }
-    for (int k = lo[2]; k < hi[2]; ++k)
-      for (int j = lo[1]; j < hi[1]; ++j)
-        for (int i = lo[0]; i < hi[0]; ++i) {
-          if (occ) {
-            theirs.insert({i + key0.x(), j + key0.y(), k + key0.z()});
-          } else {
-            ++oct_free_in_box;
-            free_both += fresh.state(fresh.index(i, j, k)) == VoxelState::kFree ? 1 : 0;
-          }
-        }
+  const octomap::point3d oct_origin(float(o.x()), float(o.y()), float(o.z()));
+  octomap::OcTree tree = make_tree(w.params);
+  tree.insertPointCloud(w.oct_cloud, oct_origin, kMaxRange);
+  octomap::OcTree tree4 = make_tree(w.params);
+  for (const Cloud& f : w.frames) {
+    octomap::Pointcloud pc;
+    for (const auto& p : f.points)
+      if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))
+        pc.push_back(p.x, p.y, p.z);
+    tree4.insertPointCloud(pc, oct_origin, kMaxRange);
   }
-  std::size_t both = 0;
-  for (const auto& v : ours) both += theirs.count(v);
-  const double jaccard = double(both) / double(ours.size() + theirs.size() - both);
+  const char* mode_names[3] = {"exact", "discretized", "discretized+thin"};
+  Agreement one[3], four[3];
+  for (int mode = 0; mode < 3; ++mode) {
+    OccupancyGrid g1(w.box, w.params), g4(w.box, w.params);
+    g1.insert(w.cloud, o, kMaxRange, mode > 0, mode == 2);
+    for (const Cloud& f : w.frames) g4.insert(f, o, kMaxRange, mode > 0, mode == 2);
+    one[mode] = compare(g1, tree);
+    four[mode] = compare(g4, tree4);
+  }
+  const double jaccard = one[0].occupied();
 
   // The pipeline configurations' maps after the four frames, against the default one's.
   std::vector<std::string> pipeline_agreement;
   {
     PipelineRig& rig = pipeline_rig();
     std::vector<std::set<std::size_t>> occupied;
-    for (std::int64_t config = 0; config < 4; ++config) {
+    for (std::int64_t config = 0; config < kPipelineConfigs; ++config) {
       DepthMapper m(w.cam, rig.model, w.box, pipeline_params(config));
       for (const DepthImage& img : rig.images) m.process(img, w.wMc, rig.data, w.scene.wMb);
       occupied.emplace_back();
@@ -449,6 +489,12 @@ int main(int argc, char** argv) {
       ->Repetitions(5)
       ->MeasureProcessCPUTime();
   benchmark::RegisterBenchmark("map/insert_discretized+edt", BM_insert_disc_edt)
+      ->Arg(0)
+      ->Unit(benchmark::kMillisecond)
+      ->Repetitions(5)
+      ->MeasureProcessCPUTime();
+  benchmark::RegisterBenchmark("map/insert_thin+edt", BM_insert_disc_edt)
+      ->Arg(1)
       ->Unit(benchmark::kMillisecond)
       ->Repetitions(5)
       ->MeasureProcessCPUTime();
@@ -485,6 +531,11 @@ int main(int argc, char** argv) {
       ->Unit(benchmark::kMillisecond)
       ->Repetitions(5)
       ->MeasureProcessCPUTime();
+  benchmark::RegisterBenchmark("pipeline/mapper_fast_thin", BM_pipeline)
+      ->Arg(4)
+      ->Unit(benchmark::kMillisecond)
+      ->Repetitions(5)
+      ->MeasureProcessCPUTime();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   Summary rep(isatty(STDOUT_FILENO) ? Summary::OO_ColorTabular : Summary::OO_Tabular);
@@ -494,7 +545,7 @@ int main(int argc, char** argv) {
   std::printf(
       "frame: fridge/behind_user, Kinect v1 640x480, %zu valid points, grid %dx%dx%d at %.2f m "
       "(%zu voxels), max range %.1f m\n",
-      w.valid, dims.x(), dims.y(), dims.z(), w.params.resolution, fresh.size(), kMaxRange);
+      w.valid, dims.x(), dims.y(), dims.z(), w.params.resolution, w.grid->size(), kMaxRange);
   // Wall times depend on the machine's load (other processes share the two cores); the CPU
   // times are the process's (both threads of ours, OctoMap's one), so their ratio is the work
   // ratio.
@@ -521,6 +572,22 @@ int main(int argc, char** argv) {
         ms("map/insert+edt"), cpu("map/insert+edt"), ms("map/octomap_insertPointCloud"),
         cpu("map/octomap_insertPointCloud"), r, rc, r >= 10 ? "met" : "NOT met");
   }
+  // Our faster insert modes against OctoMap's exact insert (the comparison: the same
+  // frame, the same resolution, occupied-voxel agreement >= 95 %, agreement measured above).
+  for (int mode = 1; mode < 3; ++mode) {
+    const char* name = mode == 1 ? "map/insert_discretized+edt" : "map/insert_thin+edt";
+    if (!have(name) || !have("map/octomap_insertPointCloud")) continue;
+    const double r = ms("map/octomap_insertPointCloud") / ms(name);
+    const double rc = cpu("map/octomap_insertPointCloud") / cpu(name);
+    const bool met = rc >= 10 && one[mode].occupied() >= 0.95 && four[mode].occupied() >= 0.95;
+    std::printf(
+        "%s insert + distance field %.2f ms (CPU %.2f ms) vs OctoMap's exact insertPointCloud "
+        "%.1f ms (CPU %.1f ms): ratio %.1f wall, %.1f CPU; occupied agreement %.2f %% (1 frame), "
+        "%.2f %% (4 frames) (target >= 10x with >= 95 %%: %s)\n",
+        mode_names[mode], ms(name), cpu(name), ms("map/octomap_insertPointCloud"),
+        cpu("map/octomap_insertPointCloud"), r, rc, 100.0 * one[mode].occupied(),
+        100.0 * four[mode].occupied(), met ? "met" : "NOT met");
+  }
   if (have("map/insert_discretized+edt") && have("map/octomap_insertPointCloud_discretized")) {
     const char* disc = "map/insert_discretized+edt";
     const char* oct = "map/octomap_insertPointCloud_discretized";
@@ -533,12 +600,20 @@ int main(int argc, char** argv) {
         have("map/octomap_insertPointCloud") ? cpu("map/octomap_insertPointCloud") / cpu(disc)
                                              : 0.0);
   }
+  for (int mode = 0; mode < 3; ++mode) {
+    for (int frames = 1; frames <= 4; frames += 3) {
+      const Agreement& a = frames == 1 ? one[mode] : four[mode];
+      std::printf(
+          "agreement with OctoMap's exact insert, ours %s, %d frame%s, in the grid box: occupied "
+          "ours %zu, OctoMap %zu, both %zu, |A∩B|/|A∪B| %.2f %%; free ours %zu, OctoMap %zu, both "
+          "%zu, |A∩B|/|A∪B| %.2f %%\n",
+          mode_names[mode], frames, frames == 1 ? "" : "s", a.ours_occ, a.oct_occ, a.both_occ,
+          100.0 * a.occupied(), a.ours_free, a.oct_free, a.both_free, 100.0 * a.free());
+    }
+  }
   std::printf(
-      "occupied-voxel agreement in the grid box: ours %zu, OctoMap %zu, both %zu, |A∩B|/|A∪B| "
-      "%.2f %% (target >= 95 %%: %s); OctoMap free voxels %zu, %.2f %% of them free in ours\n",
-      ours.size(), theirs.size(), both, 100.0 * jaccard, jaccard >= 0.95 ? "met" : "NOT met",
-      oct_free_in_box,
-      100.0 * double(free_both) / double(std::max<std::size_t>(1, oct_free_in_box)));
+      "occupied-voxel agreement of the exact insert (1 frame): %.2f %% (target >= 95 %%: %s)\n",
+      100.0 * jaccard, jaccard >= 0.95 ? "met" : "NOT met");
   if (rep.ns.count("cone/exp1")) {
     const double t = ms("cone/exp1");
     std::printf("nearest_in_cone for all %zu exp-1 IR sensors: %.4f ms (target <= 0.5 ms: %s)\n",
@@ -553,13 +628,13 @@ int main(int argc, char** argv) {
   }
   for (const auto& a : pipeline_agreement) std::printf("%s\n", a.c_str());
   for (const char* name : {"pipeline/mapper", "pipeline/mapper_discretized", "pipeline/mapper_fast",
-                           "pipeline/mapper_fast_stride2"}) {
+                           "pipeline/mapper_fast_stride2", "pipeline/mapper_fast_thin"}) {
     if (!rep.ns.count(name)) continue;
     const double t = rep.ns[name] / 1e6, c = rep.cpu[name] / 1e6;
     std::printf(
         "%s: one 640x480 frame through cloud, self-filter, crop, voxel grid, map and "
-        "distance field %.1f ms, CPU %.1f ms (target <= 15 ms: %s)\n",
-        name, t, c, t <= 15.0 ? "met" : "NOT met");
+        "distance field %.1f ms (target <= 15 ms: %s), CPU %.1f ms (%s)\n",
+        name, t, t <= 15.0 ? "met" : "NOT met", c, c <= 15.0 ? "<= 15 ms" : "> 15 ms");
   }
   benchmark::Shutdown();
   return 0;

@@ -1,6 +1,7 @@
 // Depth proximity (perception/depth_proximity.hpp) on the depth mapper's map
 // (perception/depth_mapper.hpp) of simulated Kinect frames of the fridge: the depth inputs of the
 // experiment-1 skin read the distance to the surfaces in their cones.
+#define SKINAID_DEFINE_ALLOC_COUNTER
 #include "skinaid/perception/depth_proximity.hpp"
 
 #include <gtest/gtest.h>
@@ -11,11 +12,14 @@
 #include "skinaid/model/kinematics.hpp"
 #include "skinaid/model/robot_config.hpp"
 #include "skinaid/model/urdf_loader.hpp"
+#include "skinaid/perception/cloud.hpp"
 #include "skinaid/perception/depth_mapper.hpp"
+#include "skinaid/perception/self_filter.hpp"
 #include "skinaid/sim/depth_render.hpp"
 #include "skinaid/sim/scene.hpp"
 #include "skinaid/skin/layout_io.hpp"
 #include "support/aid_fixtures.hpp"
+#include "support/alloc_counter.hpp"
 #include "support/perception_fixtures.hpp"
 
 using namespace skinaid;
@@ -207,6 +211,7 @@ TEST(DepthMapper, FastConfigurationMapsTheSameSurfacesAsTheDefaultOne) {
   MapperParams fast;
   fast.leaf = 0.0;
   fast.discretize = true;
+  fast.thin_rays = false;
   fast.window = 0.4;
   MapperParams strided = fast;
   strided.stride = 2;
@@ -215,6 +220,10 @@ TEST(DepthMapper, FastConfigurationMapsTheSameSurfacesAsTheDefaultOne) {
   ASSERT_EQ(reference.process(img, rig.wMc, rig.data, rig.scene.wMb), Status::kOk);
   ASSERT_EQ(mapper.process(img, rig.wMc, rig.data, rig.scene.wMb), Status::kOk);
   EXPECT_GT(mapper.stats().self_removed, 0u);
+  MapperParams thin = fast;
+  thin.thin_rays = true;
+  DepthMapper thinned(cam, rig.model, rig.box(), thin);
+  ASSERT_EQ(thinned.process(img, rig.wMc, rig.data, rig.scene.wMb), Status::kOk);
   DepthMapper half(cam, rig.model, rig.box(), strided);
   ASSERT_EQ(half.process(img, rig.wMc, rig.data, rig.scene.wMb), Status::kOk);
   EXPECT_EQ(half.organised().width, 320u);
@@ -241,6 +250,11 @@ TEST(DepthMapper, FastConfigurationMapsTheSameSurfacesAsTheDefaultOne) {
       occupied, ref_occupied, common, precision, recall);
   EXPECT_GE(precision, 0.95);
   EXPECT_GE(recall, 0.95);
+  // Thinned rays change free space only: the same occupied voxels.
+  std::size_t thin_differ = 0;
+  for (std::size_t i = 0; i < g.size(); ++i)
+    thin_differ += thinned.grid().occupied(i) != g.occupied(i) ? 1 : 0;
+  EXPECT_EQ(thin_differ, 0u);
   std::size_t half_occupied = 0, half_on_surface = 0, half_common = 0;
   for (std::size_t i = 0; i < g.size(); ++i) {
     if (!half.grid().occupied(i)) continue;
@@ -269,4 +283,107 @@ TEST(DepthMapper, FastConfigurationMapsTheSameSurfacesAsTheDefaultOne) {
     ++compared;
   }
   EXPECT_GT(compared, 1000);
+}
+
+// The fused front end of DepthMapper::process (back-projection, self-filter, crop box, exclusion
+// box in one pass) against the separate stages: depth_to_cloud(_strided), SelfFilter::filter,
+// crop_box and the exclusion test, on a noisy frame with the arm in view, at strides 1 and 3 (3
+// does not divide 640: a partial last column). The organised
+// cloud is equal point for point (NaN at the same pixels), the counts are equal, and the maps of
+// the inserted points are equal voxel for voxel (exact insert, no voxel grid).
+TEST(DepthMapper, FusedFrontEndEqualsTheSeparateStages) {
+  FridgeRig rig;
+  Eigen::VectorXd q(5);
+  q << 0, -0.84, 2.5, -0.09, 0;
+  ASSERT_EQ(model::forward_kinematics(rig.model, rig.data, q), Status::kOk);
+  RobotGeometry posed(rig.model);
+  ASSERT_TRUE(posed.update(rig.data, rig.scene.wMb));
+  sim::DepthRenderer renderer(rig.cam, rig.geo, 7, /*noise=*/true);
+  const DepthImage img = renderer.render(rig.wMc, &posed);
+  // A box around the middle shelf's front: some points fall inside it.
+  const Eigen::AlignedBox3d exclusion(Eigen::Vector3d(0.3, -0.4, 0.6),
+                                      Eigen::Vector3d(0.7, 0.2, 1.1));
+  for (int stride : {1, 3}) {
+    MapperParams mp;
+    mp.leaf = 0.0;
+    mp.stride = stride;
+    DepthMapper mapper(rig.cam, rig.model, rig.box(), mp);
+    mapper.set_exclusion(exclusion);
+    ASSERT_EQ(mapper.process(img, rig.wMc, rig.data, rig.scene.wMb), Status::kOk);
+    Cloud organised, cropped;
+    const std::size_t valid = depth_to_cloud_strided(rig.cam, img, rig.wMc, stride, organised);
+    const std::size_t removed = SelfFilter(mp.padding).filter(posed, organised);
+    CropBoxParams crop;  // the map box as given (the grid grows it to voxel multiples)
+    const Eigen::AlignedBox3d b = rig.box();
+    crop.min = b.min().cast<float>();
+    crop.max = b.max().cast<float>();
+    crop_box(organised, crop, cropped);
+    Cloud kept;
+    std::size_t excluded = 0;
+    for (const pcl::PointXYZ& p : cropped.points) {
+      if (exclusion.contains(Eigen::Vector3d(p.x, p.y, p.z))) {
+        ++excluded;
+      } else {
+        kept.points.push_back(p);
+      }
+    }
+    EXPECT_EQ(mapper.stats().valid_pixels, valid) << stride;
+    EXPECT_EQ(mapper.stats().self_removed, removed) << stride;
+    EXPECT_GT(removed, 1000u);
+    EXPECT_EQ(mapper.stats().excluded, excluded) << stride;
+    EXPECT_GT(excluded, 100u);
+    EXPECT_EQ(mapper.stats().points, kept.size()) << stride;
+    const Cloud& got = mapper.organised();
+    ASSERT_EQ(got.width, organised.width);
+    ASSERT_EQ(got.height, organised.height);
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      const pcl::PointXYZ &a = got.points[i], &e = organised.points[i];
+      const bool same = std::isnan(e.x) ? std::isnan(a.x) && std::isnan(a.y) && std::isnan(a.z)
+                                        : a.x == e.x && a.y == e.y && a.z == e.z;
+      differ += same ? 0 : 1;
+    }
+    EXPECT_EQ(differ, 0u) << stride;
+    OccupancyGrid g(rig.box(), mp.occupancy);
+    g.insert(kept, rig.wMc.translation(), rig.cam.max_range);
+    std::size_t voxels_differ = 0;
+    for (std::size_t i = 0; i < g.size(); ++i)
+      voxels_differ +=
+          g.state(i) != mapper.grid().state(i) || g.log_odds(i) != mapper.grid().log_odds(i) ? 1
+                                                                                             : 0;
+    EXPECT_EQ(voxels_differ, 0u) << stride;
+  }
+}
+
+// Without the PCL voxel grid (leaf 0) a frame through the whole pipeline allocates nothing after
+// construction, in the fast configurations (discretized, thinned rays, windowed field).
+TEST(DepthMapper, ProcessWithoutVoxelGridAllocatesNothing) {
+  FridgeRig rig;
+  Eigen::VectorXd q(5);
+  q << 0, -0.84, 2.5, -0.09, 0;
+  ASSERT_EQ(model::forward_kinematics(rig.model, rig.data, q), Status::kOk);
+  RobotGeometry posed(rig.model);
+  ASSERT_TRUE(posed.update(rig.data, rig.scene.wMb));
+  sim::DepthRenderer renderer(rig.cam, rig.geo, 3, /*noise=*/true);
+  const DepthImage a = renderer.render(rig.wMc, &posed), b = renderer.render(rig.wMc, &posed);
+  for (bool thin : {false, true}) {
+    MapperParams mp;
+    mp.leaf = 0.0;
+    mp.discretize = true;
+    mp.thin_rays = thin;
+    mp.window = 0.4;
+    DepthMapper mapper(rig.cam, rig.model, rig.box(), mp);
+    mapper.set_exclusion(
+        Eigen::AlignedBox3d(Eigen::Vector3d(0.3, -0.4, 0.6), Eigen::Vector3d(0.7, 0.2, 1.1)));
+    std::size_t allocs = 0;
+    {
+      skinaid::testing::AllocCounter counter;
+      for (int n = 0; n < 3; ++n)
+        ASSERT_EQ(mapper.process(n % 2 ? b : a, rig.wMc, rig.data, rig.scene.wMb), Status::kOk);
+      allocs = counter.count();
+    }
+    EXPECT_EQ(allocs, 0u) << thin;
+    EXPECT_GT(mapper.stats().points, 100000u);
+    EXPECT_GT(mapper.field().occupied_count(), 100u);
+  }
 }

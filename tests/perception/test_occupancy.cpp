@@ -190,20 +190,28 @@ TEST(Occupancy, FridgeFromBehindUserMatchesTheSurfaces) {
   EXPECT_GT(g.count(VoxelState::kUnknown), g.size() / 2);
 }
 
+// In each insert mode: exact rays, discretized, discretized with thinned rays.
 TEST(Occupancy, UnknownBehindAWallFreeInFront) {
   const sim::SceneGeometry geo(wall_scene(1.505));
   const Eigen::Isometry3d wMc = looking_along_x();
-  OccupancyGrid g(
-      Eigen::AlignedBox3d(Eigen::Vector3d(-0.2, -1.5, -1.2), Eigen::Vector3d(3.0, 1.5, 1.2)));
-  g.insert(frame(geo, wMc), wMc.translation(), 5.0);
-  for (double y : {-0.3, 0.0, 0.25}) {
-    EXPECT_EQ(g.state_at({1.0, y, 0.1}), VoxelState::kFree) << y;
-    EXPECT_EQ(g.state_at({1.45, y, 0.1}), VoxelState::kFree) << y;
-    EXPECT_EQ(g.state_at({1.515, y, 0.1}), VoxelState::kOccupied) << y;
-    EXPECT_EQ(g.state_at({1.6, y, 0.1}), VoxelState::kUnknown) << y;  // inside / behind the wall
-    EXPECT_EQ(g.state_at({2.5, y, 0.1}), VoxelState::kUnknown) << y;
+  const Cloud cloud = frame(geo, wMc);
+  for (int mode = 0; mode < 3; ++mode) {
+    OccupancyGrid g(
+        Eigen::AlignedBox3d(Eigen::Vector3d(-0.2, -1.5, -1.2), Eigen::Vector3d(3.0, 1.5, 1.2)));
+    g.insert(cloud, wMc.translation(), 5.0, mode > 0, mode == 2);
+    for (double y : {-0.3, 0.0, 0.25}) {
+      // near the camera, where thinned rays are sparsest
+      EXPECT_EQ(g.state_at({0.3, 0.3 * y, 0.03}), VoxelState::kFree) << y << " mode " << mode;
+      EXPECT_EQ(g.state_at({1.0, y, 0.1}), VoxelState::kFree) << y << " mode " << mode;
+      EXPECT_EQ(g.state_at({1.45, y, 0.1}), VoxelState::kFree) << y << " mode " << mode;
+      EXPECT_EQ(g.state_at({1.515, y, 0.1}), VoxelState::kOccupied) << y << " mode " << mode;
+      // inside / behind the wall
+      EXPECT_EQ(g.state_at({1.6, y, 0.1}), VoxelState::kUnknown) << y << " mode " << mode;
+      EXPECT_EQ(g.state_at({2.5, y, 0.1}), VoxelState::kUnknown) << y << " mode " << mode;
+    }
+    // outside the field of view
+    EXPECT_EQ(g.state_at({1.0, 0.0, 1.0}), VoxelState::kUnknown) << mode;
   }
-  EXPECT_EQ(g.state_at({1.0, 0.0, 1.0}), VoxelState::kUnknown);  // outside the field of view
 }
 
 TEST(Occupancy, RemovedObjectIsClearedWithinFiveFrames) {
@@ -212,31 +220,35 @@ TEST(Occupancy, RemovedObjectIsClearedWithinFiveFrames) {
   const sim::SceneGeometry geo_with(with), geo_without(wall_scene(3.0));
   const Eigen::Isometry3d wMc = looking_along_x();
   const Cloud c_with = frame(geo_with, wMc), c_without = frame(geo_without, wMc);
-  OccupancyGrid g(
-      Eigen::AlignedBox3d(Eigen::Vector3d(-0.2, -1.5, -1.2), Eigen::Vector3d(3.5, 1.5, 1.2)));
-  for (int n = 0; n < 10; ++n) g.insert(c_with, wMc.translation(), 5.0);
-  const double diag = std::sqrt(3.0) * g.resolution();
-  const int box = 1;
-  std::vector<std::size_t> box_voxels;
-  for (std::size_t i = 0; i < g.size(); ++i) {
-    if (g.occupied(i) && std::abs(geo_with.object_signed_distance(box, g.centre(i))) <= diag)
-      box_voxels.push_back(i);
-  }
-  ASSERT_GT(box_voxels.size(), 100u);
-  int frames = 0;
-  std::size_t left = box_voxels.size();
-  while (left > 0 && frames < 20) {
-    g.insert(c_without, wMc.translation(), 5.0);
-    ++frames;
-    left = 0;
-    for (std::size_t i : box_voxels) left += g.occupied(i) ? 1 : 0;
-    if (frames == 1) {
-      EXPECT_EQ(left, box_voxels.size()) << "one miss must not clear a saturated hit";
+  for (int mode = 0; mode < 3; ++mode) {  // exact, discretized, discretized with thinned rays
+    SCOPED_TRACE("insert mode " + std::to_string(mode));
+    const bool disc = mode > 0, thin = mode == 2;
+    OccupancyGrid g(
+        Eigen::AlignedBox3d(Eigen::Vector3d(-0.2, -1.5, -1.2), Eigen::Vector3d(3.5, 1.5, 1.2)));
+    for (int n = 0; n < 10; ++n) g.insert(c_with, wMc.translation(), 5.0, disc, thin);
+    const double diag = std::sqrt(3.0) * g.resolution();
+    const int box = 1;
+    std::vector<std::size_t> box_voxels;
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      if (g.occupied(i) && std::abs(geo_with.object_signed_distance(box, g.centre(i))) <= diag)
+        box_voxels.push_back(i);
     }
+    ASSERT_GT(box_voxels.size(), 100u);
+    int frames = 0;
+    std::size_t left = box_voxels.size();
+    while (left > 0 && frames < 20) {
+      g.insert(c_without, wMc.translation(), 5.0, disc, thin);
+      ++frames;
+      left = 0;
+      for (std::size_t i : box_voxels) left += g.occupied(i) ? 1 : 0;
+      if (frames == 1) {
+        EXPECT_EQ(left, box_voxels.size()) << "one miss must not clear a saturated hit";
+      }
+    }
+    EXPECT_EQ(left, 0u);
+    EXPECT_LE(frames, 5);
+    for (std::size_t i : box_voxels) EXPECT_EQ(g.state(i), VoxelState::kFree);
   }
-  EXPECT_EQ(left, 0u);
-  EXPECT_LE(frames, 5);
-  for (std::size_t i : box_voxels) EXPECT_EQ(g.state(i), VoxelState::kFree);
 }
 
 TEST(DistanceField, EqualsBruteForceOnARandomGrid) {
@@ -430,6 +442,42 @@ TEST(Occupancy, DiscretizedInsertHasTheSameHits) {
   EXPECT_EQ(disc.state_at({1.0, 0.0, 0.1}), VoxelState::kFree);
 }
 
+// Thinned rays (insert thin_rays): the same hits as the exact insert, and nearly the same free
+// space, on noisy Kinect frames of the fridge (the benchmark's view), frame after frame.
+TEST(Occupancy, ThinRaysHaveTheSameHitsAndNearlyTheSameFreeSpace) {
+  const sim::Scene scene =
+      sim::load_scene(std::string(SKINAID_SOURCE_DIR) + "/scenes/fridge/scene.yaml");
+  const sim::SceneGeometry geo(scene);
+  const Eigen::Isometry3d wMc = scene.cameras.at("behind_user");
+  const DepthCameraModel cam = kinect();
+  DepthRenderer r(cam, geo, 9, /*noise=*/true);
+  const Eigen::AlignedBox3d box(Eigen::Vector3d(-0.8, -1.5, -0.1), Eigen::Vector3d(1.5, 1.2, 2.2));
+  OccupancyGrid exact(box), thin(box);
+  for (int n = 0; n < 3; ++n) {
+    Cloud cloud;
+    depth_to_cloud(cam, r.render(wMc), wMc, cloud);
+    exact.insert(cloud, wMc.translation(), 4.0);
+    thin.insert(cloud, wMc.translation(), 4.0, /*discretize=*/true, /*thin_rays=*/true);
+    std::size_t free_exact = 0, free_thin = 0, free_both = 0, hits_differ = 0, occupied = 0;
+    for (std::size_t i = 0; i < exact.size(); ++i) {
+      const bool a = exact.state(i) == VoxelState::kFree, b = thin.state(i) == VoxelState::kFree;
+      free_exact += a ? 1 : 0;
+      free_thin += b ? 1 : 0;
+      free_both += a && b ? 1 : 0;
+      occupied += exact.occupied(i) ? 1 : 0;
+      // The first frame's hits are equal (later ones may differ where misses differ).
+      if (n == 0) hits_differ += exact.occupied(i) != thin.occupied(i) ? 1 : 0;
+    }
+    const double jaccard = double(free_both) / double(free_exact + free_thin - free_both);
+    std::printf(
+        "frame %d: free exact %zu, thinned %zu, both %zu (|A∩B|/|A∪B| %.4f), %zu occupied\n", n,
+        free_exact, free_thin, free_both, jaccard, occupied);
+    EXPECT_EQ(hits_differ, 0u);
+    EXPECT_GT(occupied, 10000u);
+    EXPECT_GE(jaccard, 0.95) << "frame " << n;
+  }
+}
+
 TEST(DistanceField, RecomputesOnlyWhenTheOccupiedSetChanges) {
   OccupancyParams p;
   p.resolution = 0.1;
@@ -527,10 +575,10 @@ TEST(Occupancy, TwoThreadInsertAndFieldEqualSerial) {
     Cloud cloud;
     depth_to_cloud(cam, r.render(wMc), wMc, cloud);
     ASSERT_GT(cloud.size(), 100000u);
-    const bool disc = n == 2;
+    const bool disc = n >= 2, thin = n == 3;  // exact, exact, discretized, thinned rays
     set_parallel(false);
     EXPECT_FALSE(parallel());
-    const std::size_t used_s = serial.insert(cloud, wMc.translation(), 4.0, disc);
+    const std::size_t used_s = serial.insert(cloud, wMc.translation(), 4.0, disc, thin);
     if (n % 2) {
       fs.update(serial, window);
     } else {
@@ -538,7 +586,7 @@ TEST(Occupancy, TwoThreadInsertAndFieldEqualSerial) {
     }
     set_parallel(true);
     EXPECT_TRUE(parallel());
-    const std::size_t used_t = twin.insert(cloud, wMc.translation(), 4.0, disc);
+    const std::size_t used_t = twin.insert(cloud, wMc.translation(), 4.0, disc, thin);
     if (n % 2) {
       ft.update(twin, window);
     } else {

@@ -8,13 +8,20 @@
 //! driver and fakenect replays (hw/kinect.hpp). The robot self-filter runs on the organised cloud,
 //! so its removals are counted per pixel.
 //!
-//! Cost and allocation: construction allocates the grid, the field and the clouds; process() runs
-//! PCL filters, which allocate, so it belongs in the perception thread (camera rate, 30 Hz for a
+//! The stages before the voxel grid (back-projection, self-filter, crop box, exclusion box) run as
+//! one pass over the image, without intermediate clouds (the same arithmetic as depth_to_cloud,
+//! SelfFilter::filter and crop_box in sequence, tested point for point); the self-filter tests
+//! only pixels inside the image rectangles of the robot's padded bounding spheres.
+//!
+//! Cost and allocation: construction allocates the grid, the field and the clouds; with a voxel
+//! grid (leaf > 0) process() runs PCL's filter, which allocates; without one (leaf 0) process()
+//! allocates nothing (tested). It belongs in the perception thread (camera rate, 30 Hz for a
 //! Kinect), never in the control step. The control step only reads field() (depth_proximity.hpp).
 
 #include <Eigen/Geometry>
 
 #include <cstddef>
+#include <vector>
 
 #include "skinaid/core/status.hpp"
 #include "skinaid/model/data.hpp"
@@ -43,6 +50,15 @@ struct MapperParams {
   //! (depth_to_cloud_strided), each on its own ray. 2 keeps a quarter of a Kinect frame, still
   //! 7 mm apart at 2 m, several points per 2 cm voxel face; 1: every pixel.
   int stride = 1;
+  //! With `discretize`: thinned rays (OccupancyGrid::insert thin_rays). Every endpoint voxel's ray
+  //! covers only the half of its length next to the endpoint; the first endpoint voxel of each
+  //! coarse block of 2^l voxels per side (l = 1..4) extends its ray to 2^-(l+1) of the way from
+  //! the camera, the coarsest ones to the camera, where the rays are dense anyway. Same hits. On
+  //! by default (it matters only with discretize): measured 12 % less CPU per frame in the fast
+  //! configuration (interleaved with the plain discretized one), free voxels agreeing with
+  //! OctoMap's exact insert at 96.45 % instead of 96.59 % (|A∩B|/|A∪B|, one Kinect frame,
+  //! bench_perception).
+  bool thin_rays = true;
   //! Every problem at once, each message naming the field.
   Diagnostics validate() const;
 };
@@ -105,7 +121,15 @@ class DepthMapper {
   Eigen::AlignedBox3d exclusion_;  // empty: none
   Eigen::AlignedBox3d window_;     // the field's current window (empty: whole grid)
   void update_field() noexcept;
+  //! Column interval [row_lo_, row_hi_] per image row that may hold robot points (self-filter).
+  void robot_rows(const Eigen::Isometry3d& wMc) noexcept;
+  //! Back-projection, self-filter, crop and exclusion in one pass: fills organised_ and cropped_,
+  //! stats_.self_removed and stats_.excluded; returns the number of valid pixels read.
+  std::size_t front_end(const DepthImage& depth, const Eigen::Isometry3d& wMc) noexcept;
   Cloud organised_, cropped_, filtered_;
+  Cloud upper_;  // the front end's second half of the image (appended to cropped_)
+  std::vector<double> ray_x_, ray_y_;  // pixel rays at z = 1: x per column, y per row [1]
+  std::vector<int> row_lo_, row_hi_;   // per image row [px]
   MapperStats stats_;
 };
 

@@ -47,6 +47,13 @@ namespace skinaid::perception {
 void set_parallel(bool enabled) noexcept;
 bool parallel() noexcept;
 
+//! A job in two parts, part 0 and part 1, that write disjoint data.
+using ParallelJob = void (*)(void* ctx, int part);
+//! Runs job(ctx, 0) on the caller and job(ctx, 1) on the helper thread, when `large`, parallel()
+//! and the helper is free; otherwise both on the caller, part 0 first. Returns when both are
+//! done. No allocation, no exceptions (for DepthMapper's front end).
+void run_parts(ParallelJob job, void* ctx, bool large) noexcept;
+
 //! Probabilities of the occupancy update (OctoMap's defaults). Converted once to log-odds.
 struct OccupancyParams {
   double resolution = 0.02;   //!< voxel edge [m], > 0
@@ -87,9 +94,21 @@ class OccupancyGrid {
   //! endpoint voxel inside max range, traced to that voxel's centre, instead of one per point. Hits
   //! are the same; free space differs only where rays graze voxels. Far faster on dense clouds
   //! (many pixels per voxel); the default traces every point.
+  //!
+  //! thin_rays = true (with discretize; ignored without): thinned rays. All rays of a scan share
+  //! the sensor origin, so near it each voxel is crossed by many rays. Every endpoint voxel's ray
+  //! is traced only over the half of its length next to the endpoint, from origin + 1/2 (c -
+  //! origin) to its centre c; the first endpoint voxel (in point order) of each coarse block of
+  //! 2^l x 2^l x 2^l voxels, l = 1..4, extends its ray to origin + 2^-(l+1) (c - origin), and a
+  //! level-4 representative to the origin. On a surface the level-l rays are 2^l voxels apart,
+  //! hence at most a voxel apart on the part of their length they cover. The hits are the same;
+  //! about 44 % fewer voxel steps than discretize alone on a 640x480 Kinect frame, free space
+  //! within 0.2 % of discretize's agreement with the exact insert (bench_perception: free voxels
+  //! |A∩B|/|A∪B| 96.5 % vs 96.6 % on one frame). The result depends on the point order
+  //! (deterministic for a given cloud), not on the threads.
   std::size_t insert(const pcl::PointCloud<pcl::PointXYZ>& world_cloud,
                      const Eigen::Vector3d& sensor_origin_w, double max_range,
-                     bool discretize = false) noexcept;
+                     bool discretize = false, bool thin_rays = false) noexcept;
 
   //! Forget everything: every voxel unknown again.
   void clear() noexcept;
@@ -145,7 +164,17 @@ class OccupancyGrid {
   float threshold_log_odds() const noexcept { return threshold_; }
 
  private:
-  void trace(const Eigen::Vector3d& a, const Eigen::Vector3d& b) noexcept;
+  //! Misses along a -> b from the point a + s0 (b - a), s0 in [0, 1] (see insert()).
+  //! kAtomic: the voxels' stamps are claimed by compare-exchange (two threads tracing at once).
+  template <bool kAtomic>
+  void trace(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double s0 = 0.0) noexcept;
+  //! The hit pass of an insert (stamps 4 s): returns the number of finite points; with a hit list
+  //! capacity > 0, newly hit voxels are listed (stamp 4 s + 1). `per_point` counts the points whose
+  //! rays the list does not cover (beyond max range, outside the grid, list full).
+  std::size_t mark_hits(const pcl::PointCloud<pcl::PointXYZ>& cloud, const Eigen::Vector3d& origin,
+                        double max_range, std::size_t capacity, bool thin, std::size_t& listed,
+                        std::size_t& per_point) noexcept;
+  template <bool kAtomic>
   void miss(std::size_t idx) noexcept;
   void next_stamp() noexcept;
 
@@ -166,6 +195,13 @@ class OccupancyGrid {
   //! Voxels newly hit in the current discretized insert, whose rays are traced from this list.
   static constexpr std::size_t kHitListCapacity = std::size_t{1} << 18;
   std::vector<std::uint32_t> hit_list_;
+  //! Thinned rays: coarse block levels 1..kThinLevels (blocks of 2^l voxels per side), per level
+  //! the block dims and the insert that last picked a representative hit voxel in each block;
+  //! hit_level_[n]: the coarsest level hit_list_[n] represents (0: none).
+  static constexpr int kThinLevels = 4;
+  Eigen::Vector3i thin_dims_[kThinLevels + 1];
+  std::vector<std::uint32_t> thin_stamps_[kThinLevels + 1];
+  std::vector<std::uint8_t> hit_level_;
   std::uint32_t insert_ = 0;  // current insert number s
   float hit_ = 0.0f, miss_ = 0.0f, lo_ = 0.0f, hi_ = 0.0f, threshold_ = 0.0f;
 };
