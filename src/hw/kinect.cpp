@@ -1,6 +1,5 @@
 #include "skinaid/hw/kinect.hpp"
 
-#include <dlfcn.h>
 #include <libfreenect.h>
 #include <sys/time.h>
 
@@ -9,6 +8,8 @@
 #include <cstring>
 #include <limits>
 #include <mutex>
+
+#include "library_path.hpp"
 
 namespace skinaid::hw {
 
@@ -270,13 +271,7 @@ FrameInfo KinectDriver::video_info() const {
 }
 
 std::string KinectDriver::library_path() {
-  Dl_info info{};
-  auto fn = &freenect_init;
-  void* addr = nullptr;
-  static_assert(sizeof(fn) == sizeof(addr), "function and object pointers differ in size");
-  std::memcpy(&addr, &fn, sizeof(addr));
-  if (dladdr(addr, &info) == 0 || info.dli_fname == nullptr) return {};
-  return info.dli_fname;
+  return detail::library_of(&freenect_init);
 }
 
 }  // namespace skinaid::hw

@@ -1,13 +1,14 @@
 #include "skinaid/hw/openni2.hpp"
 
 #include <OpenNI.h>
-#include <dlfcn.h>
 #include <sys/stat.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
+
+#include "library_path.hpp"
 
 namespace skinaid::hw {
 
@@ -328,25 +329,38 @@ OpenNI2Depth::~OpenNI2Depth() {
   impl_->release();
 }
 
-Status OpenNI2Depth::read_depth(perception::DepthImage& out, OpenNI2FrameInfo* info,
-                                double timeout_s) noexcept {
-  Impl& m = *impl_;
-  if (!m.depth_running) return Status::kNotReady;
-  openni::VideoStream* streams[] = {&m.depth};
+namespace {
+
+// Wait up to timeout_s [s] (0 or not finite: poll) for a frame on `stream` and read it into
+// `frame`: kOk, kTimeout, or kIoError with OpenNI2's status in `error`.
+Status wait_and_read(openni::VideoStream& stream, openni::VideoFrameRef& frame, double timeout_s,
+                     int& error) noexcept {
+  openni::VideoStream* streams[] = {&stream};
   int ready = -1;
   const double ms = std::isfinite(timeout_s) && timeout_s > 0.0 ? timeout_s * 1e3 : 0.0;
   const openni::Status ws =
       openni::OpenNI::waitForAnyStream(streams, 1, &ready, static_cast<int>(std::min(ms, 2.0e9)));
   if (ws == openni::STATUS_TIME_OUT) return Status::kTimeout;
   if (ws != openni::STATUS_OK) {
-    last_error_ = static_cast<int>(ws);
+    error = static_cast<int>(ws);
     return Status::kIoError;
   }
-  const openni::Status rs = m.depth.readFrame(&m.frame);
-  if (rs != openni::STATUS_OK || !m.frame.isValid()) {
-    last_error_ = static_cast<int>(rs != openni::STATUS_OK ? rs : openni::STATUS_ERROR);
+  const openni::Status rs = stream.readFrame(&frame);
+  if (rs != openni::STATUS_OK || !frame.isValid()) {
+    error = static_cast<int>(rs != openni::STATUS_OK ? rs : openni::STATUS_ERROR);
     return Status::kIoError;
   }
+  return Status::kOk;
+}
+
+}  // namespace
+
+Status OpenNI2Depth::read_depth(perception::DepthImage& out, OpenNI2FrameInfo* info,
+                                double timeout_s) noexcept {
+  Impl& m = *impl_;
+  if (!m.depth_running) return Status::kNotReady;
+  const Status got = wait_and_read(m.depth, m.frame, timeout_s, last_error_);
+  if (got != Status::kOk) return got;
   const int w = m.frame.getWidth(), h = m.frame.getHeight();
   const int stride = m.frame.getStrideInBytes();
   if (w != m.width || h != m.height || m.frame.getVideoMode().getPixelFormat() != m.depth_format ||
@@ -384,21 +398,8 @@ Status OpenNI2Depth::read_depth(perception::DepthImage& out, OpenNI2FrameInfo* i
 Status OpenNI2Depth::read_colour(RgbImage& out, OpenNI2FrameInfo* info, double timeout_s) noexcept {
   Impl& m = *impl_;
   if (!m.colour_running) return Status::kNotReady;
-  openni::VideoStream* streams[] = {&m.colour};
-  int ready = -1;
-  const double ms = std::isfinite(timeout_s) && timeout_s > 0.0 ? timeout_s * 1e3 : 0.0;
-  const openni::Status ws =
-      openni::OpenNI::waitForAnyStream(streams, 1, &ready, static_cast<int>(std::min(ms, 2.0e9)));
-  if (ws == openni::STATUS_TIME_OUT) return Status::kTimeout;
-  if (ws != openni::STATUS_OK) {
-    last_error_ = static_cast<int>(ws);
-    return Status::kIoError;
-  }
-  const openni::Status rs = m.colour.readFrame(&m.frame);
-  if (rs != openni::STATUS_OK || !m.frame.isValid()) {
-    last_error_ = static_cast<int>(rs != openni::STATUS_OK ? rs : openni::STATUS_ERROR);
-    return Status::kIoError;
-  }
+  const Status got = wait_and_read(m.colour, m.frame, timeout_s, last_error_);
+  if (got != Status::kOk) return got;
   const int w = m.frame.getWidth(), h = m.frame.getHeight();
   const int stride = m.frame.getStrideInBytes();
   if (m.frame.getVideoMode().getPixelFormat() != openni::PIXEL_FORMAT_RGB888 || w <= 0 || h <= 0 ||
@@ -521,13 +522,7 @@ std::vector<std::string> OpenNI2Depth::device_uris() {
 }
 
 std::string OpenNI2Depth::library_path() {
-  Dl_info info{};
-  auto fn = &oniInitialize;
-  void* addr = nullptr;
-  static_assert(sizeof(fn) == sizeof(addr), "function and object pointers differ in size");
-  std::memcpy(&addr, &fn, sizeof(addr));
-  if (dladdr(addr, &info) == 0 || info.dli_fname == nullptr) return {};
-  return info.dli_fname;
+  return detail::library_of(&oniInitialize);
 }
 
 }  // namespace skinaid::hw
