@@ -441,18 +441,14 @@ TEST(DepthToGray, BadArgumentsGiveAStatus) {
 // ---------------------------------------------------------------------------------------------
 // DDS round trip: encoder -> writer -> reader of another participant -> decoded sample.
 
-TEST(SensorDds, PointCloud2RoundTrip) {
-  std::vector<float> pts(3 * 3000);
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<float> u(-3.f, 3.f);
-  for (auto& v : pts) v = u(rng);
-  PointCloudEncoder enc(2000);
-  PointCloud2Msg sent{};
-  ASSERT_EQ(enc.encode(pts.data(), 3000, 3, "depth_cam", stamp_of(10, 20), sent), Status::kOk);
-  Participant pub(202, loopback_config_xml());
-  Participant sub(202, loopback_config_xml());
-  TypedReader<PointCloud2Msg> reader(sub, topic::kPoints, Qos::feedback(1));
-  TypedWriter<PointCloud2Msg> writer(pub, topic::kPoints, Qos::feedback(1));
+// Publish `sent` once on `topic_name` between two loopback participants of `domain` and hand the
+// received sample to `check` (while the reader still owns it).
+template <class Msg, class Check>
+void round_trip(int domain, const char* topic_name, const Msg& sent, Check&& check) {
+  Participant pub(domain, loopback_config_xml());
+  Participant sub(domain, loopback_config_xml());
+  TypedReader<Msg> reader(sub, topic_name, Qos::feedback(1));
+  TypedWriter<Msg> writer(pub, topic_name, Qos::feedback(1));
   WaitSet ws(sub);
   ws.attach(reader.raw());
   for (int i = 0; i < 300 && writer.matched_readers() < 1; ++i) ws.wait(0.01);
@@ -464,17 +460,29 @@ TEST(SensorDds, PointCloud2RoundTrip) {
     ASSERT_EQ(reader.take(taken), Status::kOk);
   }
   ASSERT_TRUE(taken);
-  const PointCloud2Msg& got = reader.sample();
-  EXPECT_EQ(got.width, 2000u);
-  EXPECT_EQ(got.row_step, 24000u);
-  EXPECT_STREQ(got.header.frame_id, "depth_cam");
-  EXPECT_EQ(got.header.stamp.nanosec, 20u);
-  ASSERT_EQ(got.fields._length, 3u);
-  EXPECT_STREQ(got.fields._buffer[1].name, "y");
-  EXPECT_EQ(got.fields._buffer[1].offset, 4u);
-  ASSERT_EQ(got.data._length, sent.data._length);
-  EXPECT_EQ(std::memcmp(got.data._buffer, sent.data._buffer, sent.data._length), 0);
-  EXPECT_TRUE(got.is_dense);
+  check(reader.sample());
+}
+
+TEST(SensorDds, PointCloud2RoundTrip) {
+  std::vector<float> pts(3 * 3000);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-3.f, 3.f);
+  for (auto& v : pts) v = u(rng);
+  PointCloudEncoder enc(2000);
+  PointCloud2Msg sent{};
+  ASSERT_EQ(enc.encode(pts.data(), 3000, 3, "depth_cam", stamp_of(10, 20), sent), Status::kOk);
+  round_trip(202, topic::kPoints, sent, [&](const PointCloud2Msg& got) {
+    EXPECT_EQ(got.width, 2000u);
+    EXPECT_EQ(got.row_step, 24000u);
+    EXPECT_STREQ(got.header.frame_id, "depth_cam");
+    EXPECT_EQ(got.header.stamp.nanosec, 20u);
+    ASSERT_EQ(got.fields._length, 3u);
+    EXPECT_STREQ(got.fields._buffer[1].name, "y");
+    EXPECT_EQ(got.fields._buffer[1].offset, 4u);
+    ASSERT_EQ(got.data._length, sent.data._length);
+    EXPECT_EQ(std::memcmp(got.data._buffer, sent.data._buffer, sent.data._length), 0);
+    EXPECT_TRUE(got.is_dense);
+  });
 }
 
 TEST(SensorDds, CompressedImageRoundTripDecodes) {
@@ -489,32 +497,18 @@ TEST(SensorDds, CompressedImageRoundTripDecodes) {
   JpegEncoder enc(w, h, 85);
   CompressedImageMsg sent{};
   ASSERT_EQ(enc.encode_gray(gray.data(), w, h, "depth_cam", stamp_of(3, 4), sent), Status::kOk);
-  Participant pub(203, loopback_config_xml());
-  Participant sub(203, loopback_config_xml());
-  TypedReader<CompressedImageMsg> reader(sub, topic::kImage, Qos::feedback(1));
-  TypedWriter<CompressedImageMsg> writer(pub, topic::kImage, Qos::feedback(1));
-  WaitSet ws(sub);
-  ws.attach(reader.raw());
-  for (int i = 0; i < 300 && writer.matched_readers() < 1; ++i) ws.wait(0.01);
-  ASSERT_GE(writer.matched_readers(), 1);
-  ASSERT_EQ(writer.write(sent), Status::kOk);
-  bool taken = false;
-  for (int i = 0; i < 100 && !taken; ++i) {
-    ws.wait(0.05);
-    ASSERT_EQ(reader.take(taken), Status::kOk);
-  }
-  ASSERT_TRUE(taken);
-  const CompressedImageMsg& got = reader.sample();
-  EXPECT_STREQ(got.format, "jpeg");
-  EXPECT_STREQ(got.header.frame_id, "depth_cam");
-  ASSERT_EQ(got.data._length, sent.data._length);
-  const Decoded d = decode_jpeg(got.data._buffer, got.data._length);
-  ASSERT_EQ(d.width, w);
-  ASSERT_EQ(d.height, h);
-  double err = 0;
-  for (std::size_t i = 0; i < gray.size(); ++i)
-    err += std::abs(static_cast<int>(d.pixels[i]) - static_cast<int>(gray[i]));
-  EXPECT_LT(err / static_cast<double>(gray.size()), 2.0);
+  round_trip(203, topic::kImage, sent, [&](const CompressedImageMsg& got) {
+    EXPECT_STREQ(got.format, "jpeg");
+    EXPECT_STREQ(got.header.frame_id, "depth_cam");
+    ASSERT_EQ(got.data._length, sent.data._length);
+    const Decoded d = decode_jpeg(got.data._buffer, got.data._length);
+    ASSERT_EQ(d.width, w);
+    ASSERT_EQ(d.height, h);
+    double err = 0;
+    for (std::size_t i = 0; i < gray.size(); ++i)
+      err += std::abs(static_cast<int>(d.pixels[i]) - static_cast<int>(gray[i]));
+    EXPECT_LT(err / static_cast<double>(gray.size()), 2.0);
+  });
 }
 
 }  // namespace
