@@ -19,12 +19,20 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-float logit(double p) {
-  return static_cast<float>(std::log(p / (1.0 - p)));
-}
-
 bool in_open_unit(double p) {
   return std::isfinite(p) && p > 0.0 && p < 1.0;
+}
+
+// Log-odds in quanta of kLogOddsQuantum (rounded to nearest). p must be in (0, 1) and its log-odds
+// within +-31 (validate()).
+std::int32_t quantised_logit(double p) {
+  return static_cast<std::int32_t>(std::lround(std::log(p / (1.0 - p)) / kLogOddsQuantum));
+}
+
+// The stored log-odds must stay far inside int16 (+-32 in log-odds): sums of a clamped value and
+// one increment are formed in int32 and clamped before they are stored.
+bool representable(double p) {
+  return std::abs(std::log(p / (1.0 - p))) <= 31.0;
 }
 
 // One helper thread shared by every grid and field of the process, so that an insert or a
@@ -158,6 +166,28 @@ Diagnostics OccupancyParams::validate() const {
   if (!(in_open_unit(clamp_max) && clamp_max > occupancy_threshold))
     d.add(here, "clamp_max: expected a probability in (occupancy_threshold, 1), got " +
                     std::to_string(clamp_max));
+  // The stored log-odds are 16-bit multiples of kLogOddsQuantum (occupancy.hpp).
+  const struct {
+    const char* name;
+    double p;
+    bool increment;
+  } stored[] = {{"prob_hit", prob_hit, true},
+                {"prob_miss", prob_miss, true},
+                {"clamp_min", clamp_min, false},
+                {"clamp_max", clamp_max, false},
+                {"occupancy_threshold", occupancy_threshold, false}};
+  for (const auto& f : stored) {
+    if (!in_open_unit(f.p)) continue;  // reported above
+    if (!representable(f.p)) {
+      d.add(here,
+            std::string(f.name) + ": expected log-odds within +-31, got " + std::to_string(f.p));
+    } else if (f.increment && quantised_logit(f.p) == 0) {
+      d.add(here, std::string(f.name) +
+                      ": expected log-odds at least 1/2048 away from 0 (the stored quantum is "
+                      "1/1024), got " +
+                      std::to_string(f.p));
+    }
+  }
   return d;
 }
 
@@ -195,11 +225,11 @@ OccupancyGrid::OccupancyGrid(const Eigen::AlignedBox3d& box_w, const OccupancyPa
     thin_dims_[l] = ((dims_.array() - 1) / (1 << l) + 1).matrix();
     thin_stamps_[l].assign(static_cast<std::size_t>(thin_dims_[l].prod()), 0u);
   }
-  hit_ = logit(params.prob_hit);
-  miss_ = logit(params.prob_miss);
-  lo_ = logit(params.clamp_min);
-  hi_ = logit(params.clamp_max);
-  threshold_ = logit(params.occupancy_threshold);
+  hit_ = quantised_logit(params.prob_hit);
+  miss_ = quantised_logit(params.prob_miss);
+  lo_ = quantised_logit(params.clamp_min);
+  hi_ = quantised_logit(params.clamp_max);
+  threshold_ = quantised_logit(params.occupancy_threshold);
   Helper::get();  // start the helper thread now: insert() must not allocate
 }
 
@@ -245,8 +275,8 @@ std::size_t OccupancyGrid::count(VoxelState s) const noexcept {
 void OccupancyGrid::next_stamp() noexcept {
   // Stamps 4 s, 4 s + 1, 4 s + 2 must exceed every stamp of earlier inserts; on wrap-around the
   // observed voxels keep stamp 1 (observed, not in this insert).
-  if (insert_ >= 0x3ffffffeu) {
-    for (Cell& c : cells_) c.stamp = c.stamp != 0 ? 1u : 0u;
+  if (insert_ >= 16383u) {  // 4 s + 2 must fit the 16-bit stamp
+    for (Cell& c : cells_) c.stamp = static_cast<std::uint16_t>(c.stamp != 0 ? 1u : 0u);
     for (auto& stamps : thin_stamps_) std::fill(stamps.begin(), stamps.end(), 0u);
     insert_ = 0;
   }
@@ -260,18 +290,19 @@ template <bool kAtomic>
 inline void OccupancyGrid::miss(std::size_t idx) noexcept {
   Cell& c = cells_[idx];
   const std::uint32_t s = 4u * insert_;
+  const std::uint16_t missed = static_cast<std::uint16_t>(s + 2u);
   if (!kAtomic) {  // one thread: plain read and write (a locked compare-exchange costs more)
     if (c.stamp >= s) return;
-    c.stamp = s + 2u;
-    c.log_odds = std::max(lo_, c.log_odds + miss_);
+    c.stamp = missed;
+    c.log_odds = static_cast<std::int16_t>(std::max(lo_, c.log_odds + miss_));
     return;
   }
-  std::uint32_t old = __atomic_load_n(&c.stamp, __ATOMIC_RELAXED);
+  std::uint16_t old = __atomic_load_n(&c.stamp, __ATOMIC_RELAXED);
   if (old >= s) return;  // already hit or missed in this insert
-  if (!__atomic_compare_exchange_n(&c.stamp, &old, s + 2u, false, __ATOMIC_RELAXED,
+  if (!__atomic_compare_exchange_n(&c.stamp, &old, missed, false, __ATOMIC_RELAXED,
                                    __ATOMIC_RELAXED))
     return;  // the other part missed it first
-  c.log_odds = std::max(lo_, c.log_odds + miss_);
+  c.log_odds = static_cast<std::int16_t>(std::max(lo_, c.log_odds + miss_));
 }
 
 // Amanatides & Woo (1987) traversal of the segment a -> b, clipped to the grid box. Every voxel
@@ -405,7 +436,7 @@ std::size_t OccupancyGrid::mark_hits(const pcl::PointCloud<pcl::PointXYZ>& cloud
     seen = static_cast<std::uint32_t>(idx);
     Cell& c = cells_[idx];
     if (c.stamp >= hit_stamp) continue;  // hit already in this insert (no misses yet)
-    c.log_odds = std::min(hi_, c.log_odds + hit_);
+    c.log_odds = static_cast<std::int16_t>(std::min(hi_, c.log_odds + hit_));
     if (listed < capacity) {
       if (thin) {
         // The first hit voxel of each coarse block of level l = 1..kThinLevels represents it:
@@ -424,9 +455,9 @@ std::size_t OccupancyGrid::mark_hits(const pcl::PointCloud<pcl::PointXYZ>& cloud
         hit_level_[listed] = static_cast<std::uint8_t>(level);
       }
       hit_list_[listed++] = static_cast<std::uint32_t>(idx);
-      c.stamp = hit_stamp + 1u;
+      c.stamp = static_cast<std::uint16_t>(hit_stamp + 1u);
     } else {
-      c.stamp = hit_stamp;
+      c.stamp = static_cast<std::uint16_t>(hit_stamp);
       ++per_point;
     }
   }
@@ -516,9 +547,10 @@ std::size_t OccupancyGrid::insert(const pcl::PointCloud<pcl::PointXYZ>& world_cl
       if (r.discretize && g.voxel_of(p, v)) {
         Cell& c = g.cells_[g.index(v.x(), v.y(), v.z())];
         // One ray per hit voxel: the part that moves its stamp from hit to hit-and-traced traces.
-        std::uint32_t expected = r.hit_stamp;
+        std::uint16_t expected = static_cast<std::uint16_t>(r.hit_stamp);
         if (__atomic_load_n(&c.stamp, __ATOMIC_RELAXED) != expected ||
-            !__atomic_compare_exchange_n(&c.stamp, &expected, r.hit_stamp + 1u, false,
+            !__atomic_compare_exchange_n(&c.stamp, &expected,
+                                         static_cast<std::uint16_t>(r.hit_stamp + 1u), false,
                                          __ATOMIC_RELAXED, __ATOMIC_RELAXED))
           continue;  // this voxel's ray is traced already
         ray(r.origin, g.centre(v.x(), v.y(), v.z()));

@@ -152,6 +152,78 @@ TEST(Occupancy, OneHitPerVoxelPerInsertAndHitsWinOverMisses) {
   EXPECT_FLOAT_EQ(g.log_odds(g.index(v.x(), v.y(), v.z())), g.clamp_min_log_odds());
 }
 
+TEST(Occupancy, LogOddsAreQuantisedAndParamsMustBeRepresentable) {
+  const OccupancyGrid g(Eigen::AlignedBox3d(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()));
+  const OccupancyParams& p = g.params();
+  // Each stored value is the nearest multiple of the quantum to OctoMap's float log-odds.
+  const auto expect_quantised = [](float stored, double prob) {
+    const double exact = std::log(prob / (1.0 - prob));
+    const double q = static_cast<double>(stored) / kLogOddsQuantum;
+    EXPECT_EQ(q, std::round(q)) << prob;
+    EXPECT_LE(std::abs(stored - exact), 0.5 * kLogOddsQuantum + 1e-9) << prob;
+  };
+  expect_quantised(g.hit_log_odds(), p.prob_hit);
+  expect_quantised(g.miss_log_odds(), p.prob_miss);
+  expect_quantised(g.clamp_min_log_odds(), p.clamp_min);
+  expect_quantised(g.clamp_max_log_odds(), p.clamp_max);
+  EXPECT_EQ(g.threshold_log_odds(), 0.0f);  // logit(0.5), exactly
+  // An increment that rounds to zero quanta, and log-odds beyond the 16-bit range, are rejected.
+  OccupancyParams bad;
+  bad.prob_hit = 0.50005;       // log-odds 0.0002 < 1/2048
+  bad.clamp_max = 1.0 - 1e-15;  // log-odds 34.5 > 31
+  EXPECT_EQ(bad.validate().size(), 2u);
+  OccupancyParams fine;
+  fine.prob_hit = 0.5003;  // log-odds 0.0012: one quantum
+  fine.clamp_max = 0.999;  // log-odds 6.9
+  EXPECT_TRUE(fine.validate().empty());
+}
+
+TEST(Occupancy, StampWrapAroundKeepsObservationsAndOneUpdatePerInsert) {
+  // The 16-bit insert stamps wrap after 16383 inserts (one pass resets them); across the wrap,
+  // observed voxels stay observed, unobserved ones unknown, and a voxel both hit and crossed in
+  // one insert still gets exactly one hit.
+  OccupancyGrid g(Eigen::AlignedBox3d(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.4, 0.1, 0.1)));
+  const Eigen::Vector3d o(0.01, 0.05, 0.05);
+  Cloud c;
+  c.points.push_back({0.31f, 0.05f, 0.05f});  // hit; its ray clears x in [0, 0.3)
+  Cloud both;  // hits the voxel at x = 0.15 and crosses it on the way to x = 0.31
+  both.points.push_back({0.31f, 0.05f, 0.05f});
+  both.points.push_back({0.15f, 0.05f, 0.05f});
+  Eigen::Vector3i v;
+  ASSERT_TRUE(g.voxel_of({0.31, 0.05, 0.05}, v));
+  const std::size_t hit = g.index(v.x(), v.y(), v.z());
+  ASSERT_TRUE(g.voxel_of({0.15, 0.05, 0.05}, v));
+  const std::size_t mid = g.index(v.x(), v.y(), v.z());
+  ASSERT_TRUE(g.voxel_of({0.15, 0.01, 0.05}, v));
+  const std::size_t unseen = g.index(v.x(), v.y(), v.z());
+  int checked = 0;
+  for (int n = 1; n <= 16383 + 8; ++n) {
+    if (n < 16383 - 3) {
+      g.insert(c, o, 10.0);
+      continue;
+    }
+    // Around the wrap: the saturated free voxel gets one hit (-2.0 + 0.85 < 0: still free), then
+    // clears again; the hit voxel stays saturated.
+    g.insert(both, o, 10.0);
+    EXPECT_FLOAT_EQ(g.log_odds(mid), g.clamp_min_log_odds() + g.hit_log_odds()) << n;
+    EXPECT_EQ(g.state(mid), VoxelState::kFree) << n;
+    g.insert(c, o, 10.0);
+    ++n;
+    EXPECT_FLOAT_EQ(g.log_odds(mid),
+                    std::max(g.clamp_min_log_odds(),
+                             g.clamp_min_log_odds() + g.hit_log_odds() + g.miss_log_odds()))
+        << n;
+    EXPECT_FLOAT_EQ(g.log_odds(hit), g.clamp_max_log_odds()) << n;
+    EXPECT_EQ(g.state(hit), VoxelState::kOccupied) << n;
+    EXPECT_EQ(g.state(unseen), VoxelState::kUnknown) << n;
+    for (int m = 0; m < 4; ++m) g.insert(c, o, 10.0);  // saturate the free voxel again
+    n += 4;
+    EXPECT_FLOAT_EQ(g.log_odds(mid), g.clamp_min_log_odds()) << n;
+    ++checked;
+  }
+  EXPECT_GE(checked, 2);  // at least one check on each side of the wrap
+}
+
 TEST(Occupancy, FridgeFromBehindUserMatchesTheSurfaces) {
   const sim::Scene scene =
       sim::load_scene(std::string(SKINAID_SOURCE_DIR) + "/scenes/fridge/scene.yaml");

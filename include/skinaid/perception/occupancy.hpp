@@ -23,6 +23,16 @@
 //! which takes 9 consecutive misses to clear a saturated voxel (0.3 s at 30 Hz); at 0.85 a
 //! saturated voxel is free after 5 misses (the issue's "a removed object is cleared within a
 //! few frames") and a newly seen surface is occupied after one hit, saturated after three.
+//!
+//! Storage: log-odds are kept as 16-bit integers in units of kLogOddsQuantum = 1/1024 (range
+//! +-32): the increments, the clamps and the threshold are each rounded once to the nearest
+//! quantum (defaults: hit 868/1024 = 0.8477 for 0.8473, miss -415/1024 = -0.4053 for -0.4055,
+//! clamps [-2048, 1776]/1024 = [-2.0, 1.7344] for [-1.9998, 1.7346], threshold 0 exactly), and
+//! the sums are exact integers (no float rounding drift). A voxel is 4 bytes (log-odds and a
+//! 16-bit insert stamp) instead of 8, halving the memory a ray step or a hit touches; the
+//! occupied/free decisions agree voxel for voxel with OctoMap's float arithmetic on the tests
+//! and on the benchmark's frames (an integer sum of k hits and m misses changes sign differently
+//! only for m / k within 0.1 % of 2.0896, i.e. hundreds of unclamped updates).
 
 #include <Eigen/Geometry>
 
@@ -63,9 +73,14 @@ struct OccupancyParams {
   double clamp_max = 0.85;    //!< upper probability clamp [1], in (threshold, 1) (OctoMap: 0.971)
   double occupancy_threshold = 0.5;  //!< occupied at or above this probability [1], in (0, 1)
 
-  //! Every problem at once, each message naming the field.
+  //! Every problem at once, each message naming the field. Besides the ranges above, the
+  //! log-odds of prob_hit, prob_miss, the clamps and the threshold must lie within +-31 and those
+  //! of prob_hit and prob_miss must be at least half a quantum (1/2048) away from 0.
   Diagnostics validate() const;
 };
+
+//! Resolution of the stored log-odds [1] (see the file comment).
+constexpr float kLogOddsQuantum = 1.0f / 1024.0f;
 
 //! Voxel states. kUnknown: never observed.
 enum class VoxelState : std::uint8_t { kUnknown = 0, kFree = 1, kOccupied = 2 };
@@ -148,20 +163,24 @@ class OccupancyGrid {
   }
   //! State of the voxel containing p_w; kUnknown outside the grid.
   VoxelState state_at(const Eigen::Vector3d& p_w) const noexcept;
-  //! Log-odds of a voxel [1] (0 for unknown voxels).
-  float log_odds(std::size_t idx) const noexcept { return cells_[idx].log_odds; }
+  //! Log-odds of a voxel [1] (0 for unknown voxels), a multiple of kLogOddsQuantum.
+  float log_odds(std::size_t idx) const noexcept {
+    return static_cast<float>(cells_[idx].log_odds) * kLogOddsQuantum;
+  }
   bool occupied(std::size_t idx) const noexcept {
     return cells_[idx].stamp != 0 && cells_[idx].log_odds >= threshold_;
   }
   //! Number of voxels in each state.
   std::size_t count(VoxelState s) const noexcept;
 
-  //! Log-odds increments and limits derived from params [1].
-  float hit_log_odds() const noexcept { return hit_; }
-  float miss_log_odds() const noexcept { return miss_; }
-  float clamp_min_log_odds() const noexcept { return lo_; }
-  float clamp_max_log_odds() const noexcept { return hi_; }
-  float threshold_log_odds() const noexcept { return threshold_; }
+  //! Log-odds increments and limits derived from params [1], rounded to kLogOddsQuantum.
+  float hit_log_odds() const noexcept { return static_cast<float>(hit_) * kLogOddsQuantum; }
+  float miss_log_odds() const noexcept { return static_cast<float>(miss_) * kLogOddsQuantum; }
+  float clamp_min_log_odds() const noexcept { return static_cast<float>(lo_) * kLogOddsQuantum; }
+  float clamp_max_log_odds() const noexcept { return static_cast<float>(hi_) * kLogOddsQuantum; }
+  float threshold_log_odds() const noexcept {
+    return static_cast<float>(threshold_) * kLogOddsQuantum;
+  }
 
  private:
   //! Misses along a -> b from the point a + s0 (b - a), s0 in [0, 1] (see insert()).
@@ -184,12 +203,13 @@ class OccupancyGrid {
   double inv_res_ = 0.0;
   Eigen::Vector3i kmin_ = Eigen::Vector3i::Zero();  // box min / res (integer voxel offset)
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
-  //! One voxel, packed so that a ray step touches one cache line. stamp: 0 never observed;
+  //! One voxel, 4 bytes. log_odds in units of kLogOddsQuantum. stamp: 0 never observed;
   //! 4 s hit in insert s, 4 s + 1 hit and its discretised ray traced, 4 s + 2 missed in insert s;
-  //! anything else (< 4 s): observed in an earlier insert.
+  //! anything else (< 4 s): observed in an earlier insert. The insert number s runs 1..16383;
+  //! then one pass over the grid resets the stamps (once every 16383 inserts, 9 min at 30 Hz).
   struct Cell {
-    float log_odds = 0.0f;
-    std::uint32_t stamp = 0;
+    std::int16_t log_odds = 0;
+    std::uint16_t stamp = 0;
   };
   std::vector<Cell> cells_;
   //! Voxels newly hit in the current discretized insert, whose rays are traced from this list.
@@ -203,7 +223,8 @@ class OccupancyGrid {
   std::vector<std::uint32_t> thin_stamps_[kThinLevels + 1];
   std::vector<std::uint8_t> hit_level_;
   std::uint32_t insert_ = 0;  // current insert number s
-  float hit_ = 0.0f, miss_ = 0.0f, lo_ = 0.0f, hi_ = 0.0f, threshold_ = 0.0f;
+  //! Increments, clamps and threshold in units of kLogOddsQuantum.
+  std::int32_t hit_ = 0, miss_ = 0, lo_ = 0, hi_ = 0, threshold_ = 0;
 };
 
 //! Euclidean distance [m] from every voxel centre of a grid to the centre of the nearest occupied
