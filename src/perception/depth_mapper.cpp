@@ -39,6 +39,9 @@ DepthMapper::DepthMapper(const DepthCameraModel& camera, const model::Model& mod
   organised_.is_dense = false;
   cropped_.points.reserve(organised_.size());
   upper_.points.reserve(organised_.size());
+  direct_ = params.leaf == 0.0 && params.discretize && params.direct_hits;
+  if (direct_)
+    for (auto& v : voxels_) v.assign(organised_.size(), 0u);
   ray_x_.resize(static_cast<std::size_t>(k.width));
   ray_y_.resize(static_cast<std::size_t>(k.height));
   for (int u = 0; u < k.width; ++u)
@@ -100,9 +103,9 @@ std::size_t DepthMapper::front_end(const DepthImage& depth, const Eigen::Isometr
     const DepthImage* depth;
     const Eigen::Isometry3d* wMc;
     int row_split;  // first organised row of part 1
-    std::size_t valid[2], removed[2], excluded[2];
+    std::size_t valid[2], removed[2], excluded[2], kept[2];
   };
-  Part part{this, &depth, &wMc, rows / 2, {0, 0}, {0, 0}, {0, 0}};
+  Part part{this, &depth, &wMc, rows / 2, {0, 0}, {0, 0}, {0, 0}, {0, 0}};
   const ParallelJob job = [](void* ctx, int which) {
     Part& pt = *static_cast<Part*>(ctx);
     DepthMapper& m = *pt.self;
@@ -119,7 +122,19 @@ std::size_t DepthMapper::front_end(const DepthImage& depth, const Eigen::Isometr
     const std::size_t cols = m.organised_.width;
     const int r0 = which == 0 ? 0 : pt.row_split;
     const int r1 = which == 0 ? pt.row_split : static_cast<int>(m.organised_.height);
-    std::size_t valid = 0, removed = 0, excluded = 0;
+    std::size_t valid = 0, removed = 0, excluded = 0, kept = 0;
+    // Direct hits: the voxel of each kept point (OccupancyGrid::hit_voxel), repeats of the
+    // voxels listed last dropped by a small direct-mapped table (the grid's hit pass skips
+    // repeats anyway, so only the order of first occurrences matters, and it is kept).
+    const bool direct = m.direct_;
+    const OccupancyGrid& grid = m.grid_;
+    const Eigen::Vector3d origin = cam_pose.translation();
+    const double max2 = m.camera_.max_range * m.camera_.max_range;
+    std::uint32_t* voxels = m.voxels_[which].data();
+    std::size_t nvox = 0;
+    constexpr std::size_t kRecent = 256;
+    std::uint32_t recent[kRecent];
+    std::fill(recent, recent + kRecent, OccupancyGrid::kNoVoxel);
     for (int r = r0; r < r1; ++r) {
       const int v = r * s;
       const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(k.width);
@@ -151,12 +166,26 @@ std::size_t DepthMapper::front_end(const DepthImage& depth, const Eigen::Isometr
           ++excluded;
           continue;
         }
+        ++kept;
+        if (direct) {
+          const std::uint32_t idx = grid.hit_voxel(p.x, p.y, p.z, origin, max2);
+          if (idx != OccupancyGrid::kNoVoxel) {
+            std::uint32_t& seen = recent[idx % kRecent];
+            if (seen != idx) {
+              seen = idx;
+              voxels[nvox++] = idx;  // within the size allocated at construction
+            }
+            continue;
+          }
+        }
         out.push_back(p);  // within the capacity reserved at construction
       }
     }
     pt.valid[which] = valid;
     pt.removed[which] = removed;
     pt.excluded[which] = excluded;
+    pt.kept[which] = kept;
+    m.voxel_count_[which] = nvox;
   };
   run_parts(job, &part, true);
   cropped_.points.insert(cropped_.points.end(), upper_.points.begin(), upper_.points.end());
@@ -165,6 +194,7 @@ std::size_t DepthMapper::front_end(const DepthImage& depth, const Eigen::Isometr
   cropped_.is_dense = true;
   stats_.self_removed = part.removed[0] + part.removed[1];
   stats_.excluded = part.excluded[0] + part.excluded[1];
+  inserted_ = part.kept[0] + part.kept[1];
   return part.valid[0] + part.valid[1];
 }
 
@@ -183,10 +213,17 @@ Status DepthMapper::process(const DepthImage& depth, const Eigen::Isometry3d& wM
     voxel_grid(cropped_, static_cast<float>(params_.leaf), filtered_);
     to_insert = &filtered_;
   }
-  grid_.insert(*to_insert, wMc.translation(), camera_.max_range, params_.discretize,
-               params_.thin_rays);
+  if (direct_) {
+    const std::uint32_t* lists[2] = {voxels_[0].data(), voxels_[1].data()};
+    grid_.insert_voxels(lists, voxel_count_, 2, cropped_, wMc.translation(), camera_.max_range,
+                        params_.thin_rays);
+    stats_.points = inserted_;
+  } else {
+    grid_.insert(*to_insert, wMc.translation(), camera_.max_range, params_.discretize,
+                 params_.thin_rays);
+    stats_.points = to_insert->size();
+  }
   update_field();
-  stats_.points = to_insert->size();
   ++stats_.frames;
   return Status::kOk;
 }

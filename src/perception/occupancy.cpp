@@ -125,6 +125,8 @@ std::atomic<bool> g_parallel{true};
 
 // Below this many points an insert runs on the caller alone (waking the helper costs more).
 constexpr std::size_t kParallelPoints = 4096;
+// Entries of the hit pass's table of the voxels hit last.
+constexpr std::size_t kRecentHits = 1024;
 
 }  // namespace
 
@@ -398,68 +400,63 @@ void OccupancyGrid::trace(const Eigen::Vector3d& a, const Eigen::Vector3d& b, do
   if (clear_last) miss<kAtomic>(idx);
 }
 
+inline void OccupancyGrid::mark_hit(std::uint32_t idx, std::uint32_t* recent, std::size_t capacity,
+                                    bool thin, std::size_t& listed,
+                                    std::size_t& per_point) noexcept {
+  const std::uint32_t hit_stamp = 4u * insert_;
+  std::uint32_t& seen = recent[idx % kRecentHits];
+  if (seen == idx) return;  // hit already in this insert
+  seen = idx;
+  Cell& c = cells_[idx];
+  if (c.stamp >= hit_stamp) return;  // hit already in this insert (no misses yet)
+  c.log_odds = static_cast<std::int16_t>(std::min(hi_, c.log_odds + hit_));
+  if (listed < capacity) {
+    if (thin) {
+      // The first hit voxel of each coarse block of level l = 1..kThinLevels represents it:
+      // its ray starts at 2^-(l+1) of the way (at the top level, at the origin).
+      const std::size_t nx = static_cast<std::size_t>(dims_.x());
+      const std::size_t nxy = nx * static_cast<std::size_t>(dims_.y());
+      const std::size_t vx = idx % nx, vy = (idx / nx) % (nxy / nx), vz = idx / nxy;
+      int level = 0;
+      for (int l = 1; l <= kThinLevels; ++l) {
+        const std::size_t b =
+            (vx >> l) + static_cast<std::size_t>(thin_dims_[l].x()) *
+                            ((vy >> l) + static_cast<std::size_t>(thin_dims_[l].y()) * (vz >> l));
+        std::uint32_t& stamp = thin_stamps_[l][b];
+        if (stamp == insert_) break;  // represented already (and so is every coarser block)
+        stamp = insert_;
+        level = l;
+      }
+      hit_level_[listed] = static_cast<std::uint8_t>(level);
+    }
+    hit_list_[listed++] = idx;
+    c.stamp = static_cast<std::uint16_t>(hit_stamp + 1u);
+  } else {
+    c.stamp = static_cast<std::uint16_t>(hit_stamp);
+    ++per_point;
+  }
+}
+
 std::size_t OccupancyGrid::mark_hits(const pcl::PointCloud<pcl::PointXYZ>& cloud,
                                      const Eigen::Vector3d& origin, double max_range,
                                      std::size_t capacity, bool thin, std::size_t& listed,
                                      std::size_t& per_point) noexcept {
-  const std::uint32_t hit_stamp = 4u * insert_;
   const double max2 = max_range * max_range;
   std::size_t used = 0;
   // Neighbouring pixels mostly fall into the same voxel, and the next image rows into the voxels
   // of this one: a small direct-mapped table of the voxels hit last (on the stack, in L1) skips
   // them without touching the grid (14 MB for the benchmark's map, mostly outside the caches).
-  constexpr std::size_t kRecent = 1024;
-  std::uint32_t recent[kRecent];
-  std::fill(recent, recent + kRecent, std::numeric_limits<std::uint32_t>::max());
+  std::uint32_t recent[kRecentHits];
+  std::fill(recent, recent + kRecentHits, std::numeric_limits<std::uint32_t>::max());
   for (const pcl::PointXYZ& q : cloud.points) {
     if (!(std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z))) continue;
     ++used;
-    const double px = q.x, py = q.y, pz = q.z;
-    const double dx = px - origin.x(), dy = py - origin.y(), dz = pz - origin.z();
-    // voxel_of(), written out (this runs once per point).
-    const double tx = px * inv_res_, ty = py * inv_res_, tz = pz * inv_res_;
-    if (dx * dx + dy * dy + dz * dz > max2 || !(tx >= kmin_.x() && tx < kmin_.x() + dims_.x()) ||
-        !(ty >= kmin_.y() && ty < kmin_.y() + dims_.y()) ||
-        !(tz >= kmin_.z() && tz < kmin_.z() + dims_.z())) {
+    const std::uint32_t idx = hit_voxel(q.x, q.y, q.z, origin, max2);
+    if (idx == kNoVoxel) {
       ++per_point;
       continue;
     }
-    auto floor_int = [](double t) {
-      const int f = static_cast<int>(t);
-      return f - (static_cast<double>(f) > t ? 1 : 0);
-    };
-    const Eigen::Vector3i v(floor_int(tx) - kmin_.x(), floor_int(ty) - kmin_.y(),
-                            floor_int(tz) - kmin_.z());
-    const std::size_t idx = index(v.x(), v.y(), v.z());
-    std::uint32_t& seen = recent[idx % kRecent];
-    if (seen == idx) continue;  // hit already in this insert
-    seen = static_cast<std::uint32_t>(idx);
-    Cell& c = cells_[idx];
-    if (c.stamp >= hit_stamp) continue;  // hit already in this insert (no misses yet)
-    c.log_odds = static_cast<std::int16_t>(std::min(hi_, c.log_odds + hit_));
-    if (listed < capacity) {
-      if (thin) {
-        // The first hit voxel of each coarse block of level l = 1..kThinLevels represents it:
-        // its ray starts at 2^-(l+1) of the way (at the top level, at the origin).
-        int level = 0;
-        for (int l = 1; l <= kThinLevels; ++l) {
-          const std::size_t b =
-              static_cast<std::size_t>(v.x() >> l) +
-              thin_dims_[l].x() * (static_cast<std::size_t>(v.y() >> l) +
-                                   thin_dims_[l].y() * static_cast<std::size_t>(v.z() >> l));
-          std::uint32_t& stamp = thin_stamps_[l][b];
-          if (stamp == insert_) break;  // represented already (and so is every coarser block)
-          stamp = insert_;
-          level = l;
-        }
-        hit_level_[listed] = static_cast<std::uint8_t>(level);
-      }
-      hit_list_[listed++] = static_cast<std::uint32_t>(idx);
-      c.stamp = static_cast<std::uint16_t>(hit_stamp + 1u);
-    } else {
-      c.stamp = static_cast<std::uint16_t>(hit_stamp);
-      ++per_point;
-    }
+    mark_hit(idx, recent, capacity, thin, listed, per_point);
   }
   return used;
 }
@@ -469,8 +466,6 @@ std::size_t OccupancyGrid::insert(const pcl::PointCloud<pcl::PointXYZ>& world_cl
                                   bool discretize, bool thin_rays) noexcept {
   if (!sensor_origin_w.allFinite() || !(max_range > 0.0)) return 0;
   next_stamp();
-  const std::uint32_t hit_stamp = 4u * insert_;
-  const double max2 = max_range * max_range;
   // Hits first, so that a voxel both hit and crossed in this scan counts as hit only. With
   // discretize, each newly hit voxel goes into the hit list (its stamp then says "hit, ray
   // taken"), so that the rays need no second pass over the points; only points beyond max range,
@@ -479,7 +474,60 @@ std::size_t OccupancyGrid::insert(const pcl::PointCloud<pcl::PointXYZ>& world_cl
   const bool thin = discretize && thin_rays;
   const std::size_t used = mark_hits(world_cloud, sensor_origin_w, max_range,
                                      discretize ? hit_list_.size() : 0, thin, listed, per_point);
-  // Then the rays, the points split in two halves traced in parallel (Helper): the misses of a
+  // Without per-point rays left (the usual discretized case) the point pass is skipped.
+  trace_rays(world_cloud.points.data(),
+             discretize && per_point == 0 ? 0 : world_cloud.points.size(), sensor_origin_w,
+             max_range, discretize, listed, thin);
+  return used;
+}
+
+std::size_t OccupancyGrid::insert_voxels(const std::uint32_t* const* lists,
+                                         const std::size_t* sizes, int nlists,
+                                         const pcl::PointCloud<pcl::PointXYZ>& per_point_cloud,
+                                         const Eigen::Vector3d& sensor_origin_w, double max_range,
+                                         bool thin_rays) noexcept {
+  if (!sensor_origin_w.allFinite() || !(max_range > 0.0)) return 0;
+  next_stamp();
+  // The hit pass of insert() over the voxels (the first occurrence of each in the same order as
+  // in the cloud, so the same hit list and thinning levels).
+  std::size_t listed = 0, overflow = 0, used = 0;
+  std::uint32_t recent[kRecentHits];
+  std::fill(recent, recent + kRecentHits, std::numeric_limits<std::uint32_t>::max());
+  for (int n = 0; n < nlists; ++n) {
+    used += sizes[n];
+    for (std::size_t e = 0; e < sizes[n]; ++e)
+      mark_hit(lists[n][e], recent, hit_list_.size(), thin_rays, listed, overflow);
+  }
+  for (const pcl::PointXYZ& q : per_point_cloud.points)
+    used += std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z) ? 1 : 0;
+  trace_rays(per_point_cloud.points.data(), per_point_cloud.points.size(), sensor_origin_w,
+             max_range, true, listed, thin_rays);
+  if (overflow > 0) {
+    // Voxels beyond the hit list's capacity: one ray each to its centre, as insert()'s point
+    // pass traces them (the misses do not depend on the order of the rays).
+    const std::uint16_t hit = static_cast<std::uint16_t>(4u * insert_);
+    const std::size_t nx = static_cast<std::size_t>(dims_.x());
+    const std::size_t nxy = nx * static_cast<std::size_t>(dims_.y());
+    for (int n = 0; n < nlists; ++n) {
+      for (std::size_t e = 0; e < sizes[n]; ++e) {
+        const std::size_t idx = lists[n][e];
+        if (cells_[idx].stamp != hit) continue;
+        cells_[idx].stamp = static_cast<std::uint16_t>(hit + 1u);
+        trace<false>(sensor_origin_w,
+                     centre(static_cast<int>(idx % nx), static_cast<int>((idx / nx) % (nxy / nx)),
+                            static_cast<int>(idx / nxy)));
+      }
+    }
+  }
+  return used;
+}
+
+void OccupancyGrid::trace_rays(const pcl::PointXYZ* points, std::size_t n,
+                               const Eigen::Vector3d& sensor_origin_w, double max_range,
+                               bool discretize, std::size_t listed, bool thin) noexcept {
+  const std::uint32_t hit_stamp = 4u * insert_;
+  const double max2 = max_range * max_range;
+  // The rays, the points split in two halves traced in parallel (Helper): the misses of a
   // voxel are claimed by compare-exchange (miss()), so the map is the same as a serial insert.
   struct Rays {
     OccupancyGrid* grid;
@@ -493,18 +541,8 @@ std::size_t OccupancyGrid::insert(const pcl::PointCloud<pcl::PointXYZ>& world_cl
     bool thin;
     bool atomic;  // the two parts may run concurrently
   };
-  // Without per-point rays left (the usual discretized case) the point pass is skipped.
-  Rays rays{this,
-            world_cloud.points.data(),
-            discretize && per_point == 0 ? 0 : world_cloud.points.size(),
-            sensor_origin_w,
-            max_range,
-            max2,
-            hit_stamp,
-            discretize,
-            listed,
-            thin,
-            false};
+  Rays rays{this,   points, n,    sensor_origin_w, max_range, max2, hit_stamp, discretize,
+            listed, thin,   false};
   const bool large = rays.n + 8 * listed >= kParallelPoints;
   rays.atomic = large && g_parallel.load(std::memory_order_relaxed);
   const Helper::Job job = [](void* ctx, int part) {
@@ -560,7 +598,6 @@ std::size_t OccupancyGrid::insert(const pcl::PointCloud<pcl::PointXYZ>& world_cl
     }
   };
   run_parts(job, &rays, large);
-  return used;
 }
 
 // ---- DistanceField -----------------------------------------------------------------------------

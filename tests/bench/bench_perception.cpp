@@ -318,12 +318,15 @@ void BM_depth_inputs(benchmark::State& state) {
 // Pipeline configurations: 0 default (1 cm PCL voxel grid, exact insert, whole-map field);
 // 1 discretized insert; 2 fast (no PCL voxel grid, discretized insert, field in a 0.4 m window
 // around the arm); 3 the fast one on every 2nd pixel of every 2nd row (DepthMapper stride 2);
-// 4 the fast one with thinned rays (MapperParams::thin_rays).
-constexpr int kPipelineConfigs = 5;
+// 4 the fast one with thinned rays (MapperParams::thin_rays); 5 that one through the cropped
+// cloud instead of the front end's direct hits (MapperParams::direct_hits false: the same map).
+// Configs 2-4 use the direct hits (the default).
+constexpr int kPipelineConfigs = 6;
 MapperParams pipeline_params(std::int64_t config) {
   MapperParams mp;
   mp.discretize = config != 0;
-  mp.thin_rays = config == 4;
+  mp.thin_rays = config == 4 || config == 5;
+  mp.direct_hits = config != 5;
   if (config >= 2) {
     mp.leaf = 0.0;
     mp.window = 0.4;
@@ -536,6 +539,11 @@ int main(int argc, char** argv) {
       ->Unit(benchmark::kMillisecond)
       ->Repetitions(5)
       ->MeasureProcessCPUTime();
+  benchmark::RegisterBenchmark("pipeline/mapper_fast_thin_cloud", BM_pipeline)
+      ->Arg(5)
+      ->Unit(benchmark::kMillisecond)
+      ->Repetitions(5)
+      ->MeasureProcessCPUTime();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   Summary rep(isatty(STDOUT_FILENO) ? Summary::OO_ColorTabular : Summary::OO_Tabular);
@@ -628,7 +636,8 @@ int main(int argc, char** argv) {
   }
   for (const auto& a : pipeline_agreement) std::printf("%s\n", a.c_str());
   for (const char* name : {"pipeline/mapper", "pipeline/mapper_discretized", "pipeline/mapper_fast",
-                           "pipeline/mapper_fast_stride2", "pipeline/mapper_fast_thin"}) {
+                           "pipeline/mapper_fast_stride2", "pipeline/mapper_fast_thin",
+                           "pipeline/mapper_fast_thin_cloud"}) {
     if (!rep.ns.count(name)) continue;
     const double t = rep.ns[name] / 1e6, c = rep.cpu[name] / 1e6;
     std::printf(

@@ -355,6 +355,70 @@ TEST(DepthMapper, FusedFrontEndEqualsTheSeparateStages) {
   }
 }
 
+// Direct hits (MapperParams::direct_hits: the front end hands the hit voxels to the grid instead
+// of the cropped cloud) leave the same map and distance field as the cloud path, voxel for voxel,
+// frame after frame (noisy frames, the arm in view, an exclusion box), thinned or not, every
+// pixel or every 2nd, with a max range shorter than the scene's depths so that some points'
+// rays are traced per point.
+TEST(DepthMapper, DirectHitsGiveTheSameMapAsTheCloudPath) {
+  FridgeRig rig;
+  Eigen::VectorXd q(5);
+  q << 0, -0.84, 2.5, -0.09, 0;
+  ASSERT_EQ(model::forward_kinematics(rig.model, rig.data, q), Status::kOk);
+  RobotGeometry posed(rig.model);
+  ASSERT_TRUE(posed.update(rig.data, rig.scene.wMb));
+  sim::DepthRenderer renderer(rig.cam, rig.geo, 5, /*noise=*/true);
+  DepthImage frames[3];
+  for (DepthImage& f : frames) f = renderer.render(rig.wMc, &posed);
+  DepthCameraModel cam = rig.cam;
+  cam.max_range = 1.8;  // the mapper's range, shorter than some of the rendered depths
+  const Eigen::AlignedBox3d exclusion(Eigen::Vector3d(0.3, -0.4, 0.6),
+                                      Eigen::Vector3d(0.7, 0.2, 1.1));
+  for (int config = 0; config < 3; ++config) {
+    MapperParams mp;
+    mp.leaf = 0.0;
+    mp.discretize = true;
+    mp.thin_rays = config != 1;
+    mp.stride = config == 2 ? 2 : 1;
+    mp.window = config == 0 ? 0.4 : 0.0;
+    MapperParams cloud_mp = mp;
+    cloud_mp.direct_hits = false;
+    DepthMapper direct(cam, rig.model, rig.box(), mp), cloud(cam, rig.model, rig.box(), cloud_mp);
+    direct.set_exclusion(exclusion);
+    cloud.set_exclusion(exclusion);
+    for (int n = 0; n < 3; ++n) {
+      ASSERT_EQ(direct.process(frames[n], rig.wMc, rig.data, rig.scene.wMb), Status::kOk);
+      ASSERT_EQ(cloud.process(frames[n], rig.wMc, rig.data, rig.scene.wMb), Status::kOk);
+      // Some kept points lie beyond the max range (their rays are traced per point).
+      std::size_t beyond = 0;
+      for (const pcl::PointXYZ& p : direct.organised().points) {
+        const Eigen::Vector3d v(p.x, p.y, p.z);
+        beyond += v.allFinite() && (v - rig.wMc.translation()).norm() > cam.max_range &&
+                          rig.box().contains(v) && !exclusion.contains(v)
+                      ? 1
+                      : 0;
+      }
+      EXPECT_GT(beyond, 1000u) << config;
+      EXPECT_EQ(direct.stats().points, cloud.stats().points);
+      EXPECT_EQ(direct.stats().valid_pixels, cloud.stats().valid_pixels);
+      EXPECT_EQ(direct.stats().excluded, cloud.stats().excluded);
+      EXPECT_GT(direct.stats().excluded, 0u);
+      const OccupancyGrid &a = direct.grid(), &b = cloud.grid();
+      std::size_t differ = 0, field_differ = 0, occupied = 0;
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        differ += a.state(i) != b.state(i) || a.log_odds(i) != b.log_odds(i) ? 1 : 0;
+        const double da = direct.field().distance(i), db = cloud.field().distance(i);
+        field_differ += da == db || (std::isinf(da) && std::isinf(db)) ? 0 : 1;
+        occupied += a.occupied(i) ? 1 : 0;
+      }
+      EXPECT_EQ(differ, 0u) << "config " << config << " frame " << n;
+      EXPECT_EQ(field_differ, 0u) << "config " << config << " frame " << n;
+      EXPECT_GT(occupied, 1000u);
+      EXPECT_EQ(direct.field().occupied_count(), cloud.field().occupied_count());
+    }
+  }
+}
+
 // Without the PCL voxel grid (leaf 0) a frame through the whole pipeline allocates nothing after
 // construction, in the fast configurations (discretized, thinned rays, windowed field).
 TEST(DepthMapper, ProcessWithoutVoxelGridAllocatesNothing) {

@@ -550,6 +550,63 @@ TEST(Occupancy, ThinRaysHaveTheSameHitsAndNearlyTheSameFreeSpace) {
   }
 }
 
+// insert_voxels (a cloud given as its hit voxels, DepthMapper's direct hits) leaves the same map
+// as the discretized insert of the cloud, voxel for voxel, thinned or not: on a seeded random
+// cloud with more distinct hit voxels than the hit list holds (2^18), points beyond max range
+// and points outside the grid, over two inserts.
+TEST(Occupancy, InsertVoxelsEqualsDiscretizedInsertOfTheCloud) {
+  OccupancyParams p;
+  p.resolution = 0.005;
+  const Eigen::AlignedBox3d box(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1.0, 1.0, 0.25));
+  const Eigen::Vector3d origin(0.5, 0.5, -0.3);  // below the grid
+  const double max_range = 0.85;
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<float> ux(-0.03f, 1.03f), uz(-0.01f, 0.26f);
+  for (bool thin : {false, true}) {
+    OccupancyGrid cloud_path(box, p), voxel_path(box, p);
+    for (int n = 0; n < 2; ++n) {
+      Cloud cloud;
+      for (int k = 0; k < 500000; ++k) cloud.push_back(pcl::PointXYZ(ux(rng), ux(rng), uz(rng)));
+      cloud.push_back(pcl::PointXYZ(std::nanf(""), 0.0f, 0.0f));
+      const double max2 = max_range * max_range;
+      std::vector<std::uint32_t> lists[2];
+      Cloud per_point;
+      for (std::size_t k = 0; k < cloud.size(); ++k) {
+        const pcl::PointXYZ& q = cloud.points[k];
+        if (!std::isfinite(q.x)) continue;
+        const std::uint32_t idx = voxel_path.hit_voxel(q.x, q.y, q.z, origin, max2);
+        if (idx == OccupancyGrid::kNoVoxel)
+          per_point.push_back(q);
+        else
+          lists[k < cloud.size() / 2 ? 0 : 1].push_back(idx);
+      }
+      std::set<std::uint32_t> distinct(lists[0].begin(), lists[0].end());
+      distinct.insert(lists[1].begin(), lists[1].end());
+      EXPECT_GT(distinct.size(), std::size_t{1} << 18) << "the hit list must overflow";
+      EXPECT_GT(per_point.size(), 10000u);
+      const std::uint32_t* ptrs[2] = {lists[0].data(), lists[1].data()};
+      const std::size_t sizes[2] = {lists[0].size(), lists[1].size()};
+      const std::size_t used_cloud =
+          cloud_path.insert(cloud, origin, max_range, /*discretize=*/true, thin);
+      const std::size_t used_voxels =
+          voxel_path.insert_voxels(ptrs, sizes, 2, per_point, origin, max_range, thin);
+      EXPECT_EQ(used_cloud, used_voxels);
+      std::size_t differ = 0, occupied = 0, free = 0;
+      for (std::size_t i = 0; i < cloud_path.size(); ++i) {
+        differ += cloud_path.state(i) != voxel_path.state(i) ||
+                          cloud_path.log_odds(i) != voxel_path.log_odds(i)
+                      ? 1
+                      : 0;
+        occupied += cloud_path.occupied(i) ? 1 : 0;
+        free += cloud_path.state(i) == VoxelState::kFree ? 1 : 0;
+      }
+      EXPECT_EQ(differ, 0u) << "thin " << thin << " insert " << n;
+      EXPECT_GT(occupied, 100000u);
+      EXPECT_GT(free, 100000u);
+    }
+  }
+}
+
 TEST(DistanceField, RecomputesOnlyWhenTheOccupiedSetChanges) {
   OccupancyParams p;
   p.resolution = 0.1;

@@ -11,7 +11,11 @@
 //! The stages before the voxel grid (back-projection, self-filter, crop box, exclusion box) run as
 //! one pass over the image, without intermediate clouds (the same arithmetic as depth_to_cloud,
 //! SelfFilter::filter and crop_box in sequence, tested point for point); the self-filter tests
-//! only pixels inside the image rectangles of the robot's padded bounding spheres.
+//! only pixels inside the image rectangles of the robot's padded bounding spheres. Without a voxel
+//! grid and with the discretized insert (the fast configurations), that pass also finds each kept
+//! point's hit voxel and hands the voxels to OccupancyGrid::insert_voxels (MapperParams::
+//! direct_hits), so the cropped cloud is neither written nor read again; organised() is written
+//! either way.
 //!
 //! Cost and allocation: construction allocates the grid, the field and the clouds; with a voxel
 //! grid (leaf > 0) process() runs PCL's filter, which allocates; without one (leaf 0) process()
@@ -21,6 +25,7 @@
 #include <Eigen/Geometry>
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "skinaid/core/status.hpp"
@@ -59,6 +64,11 @@ struct MapperParams {
   //! OctoMap's exact insert at 96.45 % instead of 96.59 % (|A∩B|/|A∪B|, one Kinect frame,
   //! bench_perception).
   bool thin_rays = true;
+  //! With leaf 0 and `discretize`: the front end finds each point's hit voxel in its pass over the
+  //! image and hands the voxels to OccupancyGrid::insert_voxels, instead of writing the cropped
+  //! cloud for OccupancyGrid::insert to read again (organised() is still written). The same map
+  //! and distance field either way (tested voxel for voxel); false: the cloud path.
+  bool direct_hits = true;
   //! Every problem at once, each message naming the field.
   Diagnostics validate() const;
 };
@@ -128,6 +138,13 @@ class DepthMapper {
   std::size_t front_end(const DepthImage& depth, const Eigen::Isometry3d& wMc) noexcept;
   Cloud organised_, cropped_, filtered_;
   Cloud upper_;  // the front end's second half of the image (appended to cropped_)
+  //! Direct hits (MapperParams::direct_hits): per half of the image, the hit voxels of the
+  //! cropped points in point order (repeats of the last few dropped); cropped_ and upper_ then
+  //! hold only the points whose rays are traced per point (OccupancyGrid::hit_voxel kNoVoxel).
+  std::vector<std::uint32_t> voxels_[2];
+  std::size_t voxel_count_[2] = {0, 0};
+  std::size_t inserted_ = 0;           // points after crop and exclusion in the last front_end()
+  bool direct_ = false;                // direct hits in use (leaf 0, discretize, direct_hits)
   std::vector<double> ray_x_, ray_y_;  // pixel rays at z = 1: x per column, y per row [1]
   std::vector<int> row_lo_, row_hi_;   // per image row [px]
   MapperStats stats_;

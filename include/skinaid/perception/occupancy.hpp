@@ -125,6 +125,40 @@ class OccupancyGrid {
                      const Eigen::Vector3d& sensor_origin_w, double max_range,
                      bool discretize = false, bool thin_rays = false) noexcept;
 
+  //! hit_voxel() for a point whose ray insert() traces per point (no hit).
+  static constexpr std::uint32_t kNoVoxel = 0xFFFFFFFFu;
+  //! The voxel a finite point (x, y, z) [m] hits in a discretized insert from `origin_w` [m]: its
+  //! linear index, or kNoVoxel when the point is farther than sqrt(max2) [m] from the origin or
+  //! outside the grid (then its ray is traced per point). The same arithmetic as insert().
+  std::uint32_t hit_voxel(float x, float y, float z, const Eigen::Vector3d& origin_w,
+                          double max2) const noexcept {
+    const double px = x, py = y, pz = z;
+    const double dx = px - origin_w.x(), dy = py - origin_w.y(), dz = pz - origin_w.z();
+    const double tx = px * inv_res_, ty = py * inv_res_, tz = pz * inv_res_;
+    if (dx * dx + dy * dy + dz * dz > max2 || !(tx >= kmin_.x() && tx < kmin_.x() + dims_.x()) ||
+        !(ty >= kmin_.y() && ty < kmin_.y() + dims_.y()) ||
+        !(tz >= kmin_.z() && tz < kmin_.z() + dims_.z()))
+      return kNoVoxel;
+    auto floor_int = [](double t) {
+      const int f = static_cast<int>(t);
+      return f - (static_cast<double>(f) > t ? 1 : 0);
+    };
+    return static_cast<std::uint32_t>(
+        index(floor_int(tx) - kmin_.x(), floor_int(ty) - kmin_.y(), floor_int(tz) - kmin_.z()));
+  }
+  //! The discretized insert (discretize = true) of a cloud given as its hit voxels: `lists[n]`
+  //! (n < nlists) holds `sizes[n]` voxel indices (hit_voxel() != kNoVoxel) of the cloud's points
+  //! in point order, list after list, repeats allowed (only the first occurrence of a voxel
+  //! counts); `per_point` holds the cloud's points whose hit_voxel() is kNoVoxel (any order).
+  //! The map afterwards is the same as insert(cloud, sensor_origin_w, max_range, true, thin_rays)
+  //! (tested voxel for voxel): for DepthMapper, whose front end finds the hit voxels in its pass
+  //! over the image instead of writing the cloud. Returns the number of voxel entries plus
+  //! per_point's finite points. Allocation-free.
+  std::size_t insert_voxels(const std::uint32_t* const* lists, const std::size_t* sizes, int nlists,
+                            const pcl::PointCloud<pcl::PointXYZ>& per_point,
+                            const Eigen::Vector3d& sensor_origin_w, double max_range,
+                            bool thin_rays) noexcept;
+
   //! Forget everything: every voxel unknown again.
   void clear() noexcept;
 
@@ -193,6 +227,12 @@ class OccupancyGrid {
   std::size_t mark_hits(const pcl::PointCloud<pcl::PointXYZ>& cloud, const Eigen::Vector3d& origin,
                         double max_range, std::size_t capacity, bool thin, std::size_t& listed,
                         std::size_t& per_point) noexcept;
+  //! Hit of voxel idx in the hit pass (see mark_hits); recent: the table of voxels hit last.
+  void mark_hit(std::uint32_t idx, std::uint32_t* recent, std::size_t capacity, bool thin,
+                std::size_t& listed, std::size_t& per_point) noexcept;
+  //! The ray pass of a discretized insert after the hit pass (see insert()).
+  void trace_rays(const pcl::PointXYZ* points, std::size_t n, const Eigen::Vector3d& origin,
+                  double max_range, bool discretize, std::size_t listed, bool thin) noexcept;
   template <bool kAtomic>
   void miss(std::size_t idx) noexcept;
   void next_stamp() noexcept;
