@@ -30,6 +30,14 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// Voxels whose state or log-odds differ between two grids of the same box.
+std::size_t voxel_differences(const OccupancyGrid& a, const OccupancyGrid& b) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    n += a.state(i) != b.state(i) || a.log_odds(i) != b.log_odds(i) ? 1 : 0;
+  return n;
+}
+
 struct FridgeRig {
   sim::Scene scene = sim::load_scene(std::string(SKINAID_SOURCE_DIR) + "/scenes/fridge/scene.yaml");
   sim::SceneGeometry geo{scene};
@@ -40,6 +48,15 @@ struct FridgeRig {
       skin::with_depth_inputs(skin::load_layout(calib("skins/asibot5-exp1.yaml")), 30.0);
   DepthCameraModel cam = skinaid::testing::kinect();
   Eigen::Isometry3d wMc = scene.cameras.at("behind_user");
+
+  //! Forward kinematics at the experiments' rest pose (the arm in view of the camera), and
+  //! `posed` updated to it; false when either fails.
+  bool pose_at_rest(RobotGeometry& posed) {
+    Eigen::VectorXd q(5);
+    q << 0, -0.84, 2.5, -0.09, 0;
+    return model::forward_kinematics(model, data, q) == Status::kOk &&
+           posed.update(data, scene.wMb);
+  }
 
   Eigen::AlignedBox3d box() const {
     Eigen::AlignedBox3d b = geo.scene_bounds();
@@ -201,11 +218,8 @@ TEST(DepthMapper, FastConfigurationMapsTheSameSurfacesAsTheDefaultOne) {
   FridgeRig rig;
   DepthCameraModel cam = rig.cam;
   cam.quantisation = 0.0;
-  Eigen::VectorXd q(5);
-  q << 0, -0.84, 2.5, -0.09, 0;  // the experiments' rest pose, the arm in view
-  ASSERT_EQ(model::forward_kinematics(rig.model, rig.data, q), Status::kOk);
   RobotGeometry posed(rig.model);
-  ASSERT_TRUE(posed.update(rig.data, rig.scene.wMb));
+  ASSERT_TRUE(rig.pose_at_rest(posed));
   sim::DepthRenderer renderer(cam, rig.geo, 1, /*noise=*/false);
   const DepthImage img = renderer.render(rig.wMc, &posed);
   MapperParams fast;
@@ -293,11 +307,8 @@ TEST(DepthMapper, FastConfigurationMapsTheSameSurfacesAsTheDefaultOne) {
 // the inserted points are equal voxel for voxel (exact insert, no voxel grid).
 TEST(DepthMapper, FusedFrontEndEqualsTheSeparateStages) {
   FridgeRig rig;
-  Eigen::VectorXd q(5);
-  q << 0, -0.84, 2.5, -0.09, 0;
-  ASSERT_EQ(model::forward_kinematics(rig.model, rig.data, q), Status::kOk);
   RobotGeometry posed(rig.model);
-  ASSERT_TRUE(posed.update(rig.data, rig.scene.wMb));
+  ASSERT_TRUE(rig.pose_at_rest(posed));
   sim::DepthRenderer renderer(rig.cam, rig.geo, 7, /*noise=*/true);
   const DepthImage img = renderer.render(rig.wMc, &posed);
   // A box around the middle shelf's front: some points fall inside it.
@@ -346,12 +357,7 @@ TEST(DepthMapper, FusedFrontEndEqualsTheSeparateStages) {
     EXPECT_EQ(differ, 0u) << stride;
     OccupancyGrid g(rig.box(), mp.occupancy);
     g.insert(kept, rig.wMc.translation(), rig.cam.max_range);
-    std::size_t voxels_differ = 0;
-    for (std::size_t i = 0; i < g.size(); ++i)
-      voxels_differ +=
-          g.state(i) != mapper.grid().state(i) || g.log_odds(i) != mapper.grid().log_odds(i) ? 1
-                                                                                             : 0;
-    EXPECT_EQ(voxels_differ, 0u) << stride;
+    EXPECT_EQ(voxel_differences(g, mapper.grid()), 0u) << stride;
   }
 }
 
@@ -362,11 +368,8 @@ TEST(DepthMapper, FusedFrontEndEqualsTheSeparateStages) {
 // rays are traced per point.
 TEST(DepthMapper, DirectHitsGiveTheSameMapAsTheCloudPath) {
   FridgeRig rig;
-  Eigen::VectorXd q(5);
-  q << 0, -0.84, 2.5, -0.09, 0;
-  ASSERT_EQ(model::forward_kinematics(rig.model, rig.data, q), Status::kOk);
   RobotGeometry posed(rig.model);
-  ASSERT_TRUE(posed.update(rig.data, rig.scene.wMb));
+  ASSERT_TRUE(rig.pose_at_rest(posed));
   sim::DepthRenderer renderer(rig.cam, rig.geo, 5, /*noise=*/true);
   DepthImage frames[3];
   for (DepthImage& f : frames) f = renderer.render(rig.wMc, &posed);
@@ -404,14 +407,13 @@ TEST(DepthMapper, DirectHitsGiveTheSameMapAsTheCloudPath) {
       EXPECT_EQ(direct.stats().excluded, cloud.stats().excluded);
       EXPECT_GT(direct.stats().excluded, 0u);
       const OccupancyGrid &a = direct.grid(), &b = cloud.grid();
-      std::size_t differ = 0, field_differ = 0, occupied = 0;
+      std::size_t field_differ = 0, occupied = 0;
       for (std::size_t i = 0; i < a.size(); ++i) {
-        differ += a.state(i) != b.state(i) || a.log_odds(i) != b.log_odds(i) ? 1 : 0;
         const double da = direct.field().distance(i), db = cloud.field().distance(i);
         field_differ += da == db || (std::isinf(da) && std::isinf(db)) ? 0 : 1;
         occupied += a.occupied(i) ? 1 : 0;
       }
-      EXPECT_EQ(differ, 0u) << "config " << config << " frame " << n;
+      EXPECT_EQ(voxel_differences(a, b), 0u) << "config " << config << " frame " << n;
       EXPECT_EQ(field_differ, 0u) << "config " << config << " frame " << n;
       EXPECT_GT(occupied, 1000u);
       EXPECT_EQ(direct.field().occupied_count(), cloud.field().occupied_count());
@@ -423,11 +425,8 @@ TEST(DepthMapper, DirectHitsGiveTheSameMapAsTheCloudPath) {
 // construction, in the fast configurations (discretized, thinned rays, windowed field).
 TEST(DepthMapper, ProcessWithoutVoxelGridAllocatesNothing) {
   FridgeRig rig;
-  Eigen::VectorXd q(5);
-  q << 0, -0.84, 2.5, -0.09, 0;
-  ASSERT_EQ(model::forward_kinematics(rig.model, rig.data, q), Status::kOk);
   RobotGeometry posed(rig.model);
-  ASSERT_TRUE(posed.update(rig.data, rig.scene.wMb));
+  ASSERT_TRUE(rig.pose_at_rest(posed));
   sim::DepthRenderer renderer(rig.cam, rig.geo, 3, /*noise=*/true);
   const DepthImage a = renderer.render(rig.wMc, &posed), b = renderer.render(rig.wMc, &posed);
   for (bool thin : {false, true}) {

@@ -61,6 +61,15 @@ Eigen::Vector3d to_eigen(const pcl::PointXYZ& p) {
   return {p.x, p.y, p.z};
 }
 
+//! The fridge scene seen by the camera behind the user (the benchmark's view), and a map box
+//! around it.
+struct FridgeView {
+  sim::Scene scene = sim::load_scene(std::string(SKINAID_SOURCE_DIR) + "/scenes/fridge/scene.yaml");
+  sim::SceneGeometry geo{scene};
+  Eigen::Isometry3d wMc = scene.cameras.at("behind_user");
+  Eigen::AlignedBox3d box{Eigen::Vector3d(-0.8, -1.5, -0.1), Eigen::Vector3d(1.5, 1.2, 2.2)};
+};
+
 }  // namespace
 
 TEST(Occupancy, ParamsAndBoxAreValidated) {
@@ -225,13 +234,11 @@ TEST(Occupancy, StampWrapAroundKeepsObservationsAndOneUpdatePerInsert) {
 }
 
 TEST(Occupancy, FridgeFromBehindUserMatchesTheSurfaces) {
-  const sim::Scene scene =
-      sim::load_scene(std::string(SKINAID_SOURCE_DIR) + "/scenes/fridge/scene.yaml");
-  const sim::SceneGeometry geo(scene);
-  const Eigen::Isometry3d wMc = scene.cameras.at("behind_user");
+  const FridgeView fridge;
+  const sim::SceneGeometry& geo = fridge.geo;
+  const Eigen::Isometry3d& wMc = fridge.wMc;
   const Cloud cloud = frame(geo, wMc);
-  OccupancyGrid g(
-      Eigen::AlignedBox3d(Eigen::Vector3d(-0.8, -1.5, -0.1), Eigen::Vector3d(1.5, 1.2, 2.2)));
+  OccupancyGrid g(fridge.box);
   ASSERT_GT(g.insert(cloud, wMc.translation(), 5.0), 100000u);
   const double diag = std::sqrt(3.0) * g.resolution();
   // Precision: occupied voxel centres lie within one voxel diagonal of a surface.
@@ -431,13 +438,11 @@ TEST(DistanceField, SensorFacingAWallReadsItsDistance) {
 }
 
 TEST(Occupancy, InsertAndDistanceUpdateAllocateNothing) {
-  const sim::Scene scene =
-      sim::load_scene(std::string(SKINAID_SOURCE_DIR) + "/scenes/fridge/scene.yaml");
-  const sim::SceneGeometry geo(scene);
-  const Eigen::Isometry3d wMc = scene.cameras.at("behind_user");
+  const FridgeView fridge;
+  const sim::SceneGeometry& geo = fridge.geo;
+  const Eigen::Isometry3d& wMc = fridge.wMc;
   const Cloud cloud = frame(geo, wMc);
-  OccupancyGrid g(
-      Eigen::AlignedBox3d(Eigen::Vector3d(-0.8, -1.5, -0.1), Eigen::Vector3d(1.5, 1.2, 2.2)));
+  OccupancyGrid g(fridge.box);
   DistanceField f(g);
   double d = 0.0;
   std::size_t allocs = 0;
@@ -517,13 +522,12 @@ TEST(Occupancy, DiscretizedInsertHasTheSameHits) {
 // Thinned rays (insert thin_rays): the same hits as the exact insert, and nearly the same free
 // space, on noisy Kinect frames of the fridge (the benchmark's view), frame after frame.
 TEST(Occupancy, ThinRaysHaveTheSameHitsAndNearlyTheSameFreeSpace) {
-  const sim::Scene scene =
-      sim::load_scene(std::string(SKINAID_SOURCE_DIR) + "/scenes/fridge/scene.yaml");
-  const sim::SceneGeometry geo(scene);
-  const Eigen::Isometry3d wMc = scene.cameras.at("behind_user");
+  const FridgeView fridge;
+  const sim::SceneGeometry& geo = fridge.geo;
+  const Eigen::Isometry3d& wMc = fridge.wMc;
   const DepthCameraModel cam = kinect();
   DepthRenderer r(cam, geo, 9, /*noise=*/true);
-  const Eigen::AlignedBox3d box(Eigen::Vector3d(-0.8, -1.5, -0.1), Eigen::Vector3d(1.5, 1.2, 2.2));
+  const Eigen::AlignedBox3d& box = fridge.box;
   OccupancyGrid exact(box), thin(box);
   for (int n = 0; n < 3; ++n) {
     Cloud cloud;
@@ -690,13 +694,12 @@ TEST(DistanceField, WindowedFieldIsExactUpToItsMarginAndEmptyOutside) {
 // The two-thread insert and transform (set_parallel) give bit-identical maps and fields to the
 // serial ones, frame after frame, in both insert modes and with and without a window.
 TEST(Occupancy, TwoThreadInsertAndFieldEqualSerial) {
-  const sim::Scene scene =
-      sim::load_scene(std::string(SKINAID_SOURCE_DIR) + "/scenes/fridge/scene.yaml");
-  const sim::SceneGeometry geo(scene);
-  const Eigen::Isometry3d wMc = scene.cameras.at("behind_user");
+  const FridgeView fridge;
+  const sim::SceneGeometry& geo = fridge.geo;
+  const Eigen::Isometry3d& wMc = fridge.wMc;
   const DepthCameraModel cam = kinect();
   DepthRenderer r(cam, geo, 5, /*noise=*/true);
-  const Eigen::AlignedBox3d box(Eigen::Vector3d(-0.8, -1.5, -0.1), Eigen::Vector3d(1.5, 1.2, 2.2));
+  const Eigen::AlignedBox3d& box = fridge.box;
   OccupancyGrid serial(box), twin(box);
   DistanceField fs(serial), ft(twin);
   const Eigen::AlignedBox3d window(Eigen::Vector3d(0.0, -0.6, 0.3), Eigen::Vector3d(1.0, 0.4, 1.4));
@@ -822,13 +825,12 @@ TEST(DistanceField, IncrementalUpdateEqualsFullRecomputationOnRandomChanges) {
 // Noisy Kinect frames of the fridge (the pipeline's steady state: a few hundred voxels flicker per
 // frame): the incremental field equals the full one bit for bit and transforms fewer lines.
 TEST(DistanceField, IncrementalUpdateEqualsFullRecomputationOnNoisyFrames) {
-  const sim::Scene scene =
-      sim::load_scene(std::string(SKINAID_SOURCE_DIR) + "/scenes/fridge/scene.yaml");
-  const sim::SceneGeometry geo(scene);
-  const Eigen::Isometry3d wMc = scene.cameras.at("behind_user");
+  const FridgeView fridge;
+  const sim::SceneGeometry& geo = fridge.geo;
+  const Eigen::Isometry3d& wMc = fridge.wMc;
   const DepthCameraModel cam = kinect();
   DepthRenderer r(cam, geo, 9, /*noise=*/true);
-  const Eigen::AlignedBox3d box(Eigen::Vector3d(-0.8, -1.5, -0.1), Eigen::Vector3d(1.5, 1.2, 2.2));
+  const Eigen::AlignedBox3d& box = fridge.box;
   OccupancyGrid g(box);
   DistanceField inc(g), full(g);
   full.set_incremental(false);
