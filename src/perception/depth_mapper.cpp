@@ -25,7 +25,6 @@ DepthMapper::DepthMapper(const DepthCameraModel& camera, const model::Model& mod
     : camera_(camera),
       params_(params),
       robot_(model),
-      self_(params.padding),
       grid_(box_w, params.occupancy),
       field_(grid_) {
   camera.validate().throw_if_any("invalid camera model '" + camera.name + "'");

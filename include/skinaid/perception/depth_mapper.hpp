@@ -124,7 +124,6 @@ class DepthMapper {
   DepthCameraModel camera_;
   MapperParams params_;
   RobotGeometry robot_;
-  SelfFilter self_;
   OccupancyGrid grid_;
   DistanceField field_;
   CropBoxParams crop_;
