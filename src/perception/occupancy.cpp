@@ -506,16 +506,12 @@ std::size_t OccupancyGrid::insert_voxels(const std::uint32_t* const* lists,
     // Voxels beyond the hit list's capacity: one ray each to its centre, as insert()'s point
     // pass traces them (the misses do not depend on the order of the rays).
     const std::uint16_t hit = static_cast<std::uint16_t>(4u * insert_);
-    const std::size_t nx = static_cast<std::size_t>(dims_.x());
-    const std::size_t nxy = nx * static_cast<std::size_t>(dims_.y());
     for (int n = 0; n < nlists; ++n) {
       for (std::size_t e = 0; e < sizes[n]; ++e) {
         const std::size_t idx = lists[n][e];
         if (cells_[idx].stamp != hit) continue;
         cells_[idx].stamp = static_cast<std::uint16_t>(hit + 1u);
-        trace<false>(sensor_origin_w,
-                     centre(static_cast<int>(idx % nx), static_cast<int>((idx / nx) % (nxy / nx)),
-                            static_cast<int>(idx / nxy)));
+        trace<false>(sensor_origin_w, centre(idx));
       }
     }
   }
@@ -557,16 +553,11 @@ void OccupancyGrid::trace_rays(const pcl::PointXYZ* points, std::size_t n,
     };
     // The listed voxels' rays, to their centres (OctoMap's discretize).
     const std::size_t lmid = r.listed / 2;
-    const std::size_t nx = static_cast<std::size_t>(g.dims_.x());
-    const std::size_t nxy = nx * static_cast<std::size_t>(g.dims_.y());
     for (std::size_t l = part == 0 ? 0 : lmid, e = part == 0 ? lmid : r.listed; l < e; ++l) {
       const std::size_t idx = g.hit_list_[l];
       // Thinned: level-l rays start 2^-(l+1) of the way from the origin, top-level ones at it.
       const int level = r.thin ? g.hit_level_[l] : kThinLevels;
-      ray(r.origin,
-          g.centre(static_cast<int>(idx % nx), static_cast<int>((idx / nx) % (nxy / nx)),
-                   static_cast<int>(idx / nxy)),
-          level >= kThinLevels ? 0.0 : std::ldexp(1.0, -(level + 1)));
+      ray(r.origin, g.centre(idx), level >= kThinLevels ? 0.0 : std::ldexp(1.0, -(level + 1)));
     }
     const std::size_t mid = r.n / 2;
     const pcl::PointXYZ* first = r.points + (part == 0 ? 0 : mid);
