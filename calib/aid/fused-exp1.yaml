@@ -5,11 +5,12 @@
 # m_conn = 55 instead of 44. Identical to paper-exp1.yaml except eta, lowered from 0.01 to 0.005
 # to keep the stability condition eta * m_conn * p_max^2 < epsilon (0.005 * 55 = 0.275 < 0.3;
 # 0.006, the value before, would give 0.33). Everything else, and the reasoning for it, as in
-# paper-exp1.yaml. Produced by hand, 2026-12-14; eta changed 2026-12-17.
+# paper-exp1.yaml (gamma and taxel_scale follow it). Produced by hand, 2026-12-14; eta changed
+# 2026-12-17; gamma and taxel_scale 2026-12-17 (fourth session), with paper-exp1.yaml.
 description: "Experiment 1 with depth inputs (fused): normalised IR and depth inputs, global limiter, alpha_proj = 0"
 scenario: fridge
-learning: {enabled: true, gamma: 0.08, eta: 0.005, epsilon: 0.3, reference_dt: 0.02}
-inputs: {taxel_scale: 20.0, collision_threshold: 0.5, proximity: normalized, proximity_max: 1.0}
+learning: {enabled: true, gamma: 0.008, eta: 0.005, epsilon: 0.3, reference_dt: 0.02, w_max: 1.0}
+inputs: {taxel_scale: 200.0, collision_threshold: 0.5, proximity: normalized, proximity_max: 1.0}
 ratio: {alpha: 0.0, beta: 100.0, epsilon_k: 0.01}
 limiter: {mode: global}
 feedback: {k_spring: 100.0, k_prox: [2.0, 2.0, 2.0], r_sat: 4.0, min_displacement: 0.0001}

@@ -2,11 +2,12 @@
 # as experiment 1 (see paper-exp1.yaml for units and the reasoning behind the values), with
 # collisions signalled by fixed-length low-frequency pulses (paper 5.2). The layout's
 # connectivity rule (0.25 m / 70 deg) lowers m_conn, so the stability margin is larger.
+# gamma and taxel_scale follow paper-exp1.yaml (2026-12-17, fourth session).
 # Produced by hand, 2026-12-14.
 description: "Paper experiment 2: Si1143 inputs normalised, connectivity-limited networks"
 scenario: fridge
-learning: {enabled: true, gamma: 0.08, eta: 0.01, epsilon: 0.3, reference_dt: 0.02}
-inputs: {taxel_scale: 20.0, collision_threshold: 0.5, proximity: normalized, proximity_max: 1.0}
+learning: {enabled: true, gamma: 0.008, eta: 0.01, epsilon: 0.3, reference_dt: 0.02, w_max: 1.0}
+inputs: {taxel_scale: 20000.0, collision_threshold: 0.5, proximity: normalized, proximity_max: 1.0}
 ratio: {alpha: 0.0, beta: 100.0, epsilon_k: 0.01}
 limiter: {mode: global}
 feedback: {k_spring: 100.0, k_prox: [2.0, 2.0, 2.0], r_sat: 4.0, min_displacement: 0.0001}

@@ -26,3 +26,7 @@ parameters:
   caution:    {dist: normal, mean: 0.8, sd: 0.05, min: 0.6, max: 0.95, source: "ours"}
   adapt_up:   {dist: constant, value: 0.05, source: "ours"}
   adapt_down: {dist: constant, value: 0.15, source: "ours"}
+  explore:    {dist: constant, value: 1.25,
+               source: "paper 5.4: while the aid learned, participants 'moved the robot arm at a velocity that was slightly above what they could normally control'; 'slightly above' read as +25 % (ours)"}
+  comfort:    {dist: constant, value: 0.5,
+               source: "paper 4.3.5 / 5.3.5: participants ended the training once the aid was comfortable; read as a clean trial in which the aid slowed the arm for at least 0.5 s (ours)"}

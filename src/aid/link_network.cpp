@@ -76,6 +76,7 @@ Status LinkNetwork::learn(const Eigen::Ref<const Eigen::VectorXd>& p, double dt)
   if (!(scale_ > 1e-150)) renormalize();
   if (!(scale_ > 0.0)) reset();  // a * eps == 1: everything forgotten in one step
   const double coef = a * learning_.eta / scale_;
+  const double cap = learning_.w_max / scale_;  // w_max in the stored (unscaled) units
   const int* __restrict rows = rows_.data();
   double* __restrict wt = wt_.data();
   const double* __restrict o = o_.data();
@@ -86,9 +87,9 @@ Status LinkNetwork::learn(const Eigen::Ref<const Eigen::VectorXd>& p, double dt)
     double added = 0.0;
     const int end = colptr_[static_cast<std::size_t>(j) + 1];
     for (int x = colptr_[static_cast<std::size_t>(j)]; x < end; ++x) {
-      const double dw = g * o[rows[x]];
-      wt[x] += dw;
-      added += dw;
+      const double before = wt[x];
+      wt[x] = std::min(before + g * o[rows[x]], cap);
+      added += wt[x] - before;
     }
     sum_wt_ += added;
   }
@@ -158,6 +159,12 @@ void LinkNetwork::reset() noexcept {
 
 double LinkNetwork::mean_weight() const noexcept {
   return connected_ > 0 ? scale_ * sum_wt_ / connected_ : 0.0;
+}
+
+double LinkNetwork::max_weight() const noexcept {
+  double m = 0.0;
+  for (double w : wt_) m = std::max(m, w);
+  return scale_ * m;
 }
 
 }  // namespace skinaid::aid

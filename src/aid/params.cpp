@@ -39,6 +39,7 @@ Diagnostics AidParams::validate() const {
   if (!(std::isfinite(l.eta) && l.eta >= 0.0))
     d.add(L, "learning: eta must be >= 0, got " + num(l.eta));
   if (!finite_positive(l.epsilon)) d.add(L, "learning: epsilon must be > 0, got " + num(l.epsilon));
+  if (!(l.w_max > 0.0)) d.add(L, "learning: w_max must be > 0, got " + num(l.w_max));
   if (!finite_positive(l.reference_dt)) {
     d.add(L, "learning: reference_dt must be > 0 s, got " + num(l.reference_dt));
   }
@@ -151,12 +152,13 @@ AidParams load_aid_params(const std::string& path) {
     return n;
   };
   if (const YAML::Node n =
-          section("learning", {"enabled", "gamma", "eta", "epsilon", "reference_dt"})) {
+          section("learning", {"enabled", "gamma", "eta", "epsilon", "reference_dt", "w_max"})) {
     r.read_optional(n, "enabled", "learning", p.learning.enabled);
     r.read_optional(n, "gamma", "learning", p.learning.gamma);
     r.read_optional(n, "eta", "learning", p.learning.eta);
     r.read_optional(n, "epsilon", "learning", p.learning.epsilon);
     r.read_optional(n, "reference_dt", "learning", p.learning.reference_dt);
+    r.read_optional(n, "w_max", "learning", p.learning.w_max);
   }
   if (const YAML::Node n = section("inputs", {"taxel_scale", "collision_threshold", "proximity",
                                               "proximity_max", "sensors_dir"})) {

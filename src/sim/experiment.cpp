@@ -382,6 +382,27 @@ struct Seen {
   double r_max = 0.0;
 };
 
+// The aided training of one condition (paper 4.3.5, 5.4): learning is on and the operator
+// explores the aid until a clean trial in which the aid was felt for at least `comfort` seconds;
+// then the operator ends the learning ("could decide when the training should be ended") and
+// trains on with frozen weights at the normal speed.
+struct TrainingState {
+  bool ended = false;
+  // Before a trial: whether it learns (and the operator explores).
+  bool begin(OperatorModel& op, bool learning_phase) noexcept {
+    const bool learn = learning_phase && !ended;
+    op.set_exploring(learn);
+    return learn;
+  }
+  void end(OperatorModel& op, const TrialRecord& rec) noexcept {
+    const double comfort = op.params().comfort;
+    if (rec.learning && comfort > 0.0 && rec.collisions == 0 &&
+        rec.assisted_pct / 100.0 * rec.time_s >= comfort)
+      ended = true;
+    op.set_exploring(false);
+  }
+};
+
 // Everything one worker needs for one operator (or the pretraining run).
 class OperatorRun {
  public:
@@ -618,8 +639,12 @@ class OperatorRun {
         k > 0 ? 100.0 * static_cast<double>(assist_ticks) / static_cast<double>(k) : 0.0;
     rec.submovements = op_.submovements();
     rec.w_mean.clear();
-    for (std::size_t l = 0; l < layout_.links.size(); ++l)
-      rec.w_mean.push_back(sim.aid().network(static_cast<int>(l)).mean_weight());
+    rec.w_max.clear();
+    for (std::size_t l = 0; l < layout_.links.size(); ++l) {
+      const aid::LinkNetwork& net = sim.aid().network(static_cast<int>(l));
+      rec.w_mean.push_back(net.mean_weight());
+      rec.w_max.push_back(net.max_weight());
+    }
     op_.end_trial(rec.collisions);
   }
 
@@ -798,11 +823,15 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
     nominal.delay_estimate = c.delay.mean;
     OperatorRun run(c, scene, model, robot, layout, aid_params, nominal);
     run.sim().aid().reset_weights();
+    TrainingState training;
     for (int k = 0; k < c.pretrain_trials; ++k) {
       TrialRecord rec;
       const int task = c.training_tasks[static_cast<std::size_t>(k) % c.training_tasks.size()];
-      run.trial(Condition::kLearned, true, task,
+      const bool learn = training.begin(run.op(), true);
+      rec.learning = learn;
+      run.trial(Condition::kLearned, learn, task,
                 seed_of(c.seed, {200, static_cast<std::uint64_t>(k)}), rec, nullptr);
+      training.end(run.op(), rec);
     }
     pretrained = run.sim().aid().weights("pretrained");
   }
@@ -825,6 +854,7 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
                         depth_setup ? &*depth_setup : nullptr, &options.assist);
         Condition current = Condition::kNone;
         bool first = true;
+        TrainingState training;
         std::set<std::pair<Condition, int>> logged;  // (condition, task) with a measured log
         for (Planned& p : plan) {
           // Each condition starts from its own weights.
@@ -836,6 +866,7 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
             }
             current = p.rec.condition;
             first = false;
+            training = TrainingState{};
           }
           std::unique_ptr<RunLogWriter> log;
           const std::pair<Condition, int> key{p.rec.condition, p.rec.task};
@@ -858,7 +889,9 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
                     {"task", std::to_string(p.rec.task)},
                     {"seed", std::to_string(p.rec.seed)}});
           }
-          run.trial(p.rec.condition, p.learning, p.rec.task, p.rec.seed, p.rec, log.get());
+          p.rec.learning = training.begin(run.op(), p.learning);
+          run.trial(p.rec.condition, p.rec.learning, p.rec.task, p.rec.seed, p.rec, log.get());
+          training.end(run.op(), p.rec);
           if (log) log->flush();
           const std::size_t n = ++done;
           if (options.progress) {

@@ -159,14 +159,15 @@ void write_trials_csv(const ExperimentResult& r, const std::string& path) {
   o << "# produced_by: skinaid experiment\n# config: " << r.config.file
     << "\n# experiment: " << r.config.name << "\n# seed: " << r.config.seed
     << "\n# date: " << today() << "\n# units: time_s, penalty_s, score_s [s]; assisted_pct [%];"
-    << " collision_force_n [N s]; operator_speed [m/s]\n";
+    << " collision_force_n [N s]; operator_speed [m/s]; learning [0/1]\n";
   o << "operator,condition,order,phase,session,trial,task,repetition,seed,time_s,collisions,"
        "penalty_s,score_s,completed,assisted_pct,r_max_p90";
   for (const auto& l : r.links) o << ",w_mean:" << l;
+  for (const auto& l : r.links) o << ",w_max:" << l;
   const bool servo = std::find(r.config.conditions.begin(), r.config.conditions.end(),
                                Condition::kServo) != r.config.conditions.end();
-  o << ",collision_force_n,submovements,operator_speed,collided" << (servo ? ",assist_pct" : "")
-    << "\n";
+  o << ",collision_force_n,submovements,operator_speed,learning,collided"
+    << (servo ? ",assist_pct" : "") << "\n";
   for (const TrialRecord& t : r.trials) {
     o << t.operator_id << ',' << to_string(t.condition) << ',' << t.order << ',' << t.phase << ','
       << t.session << ',' << t.trial << ',' << t.task << ',' << t.repetition << ',' << t.seed << ','
@@ -174,8 +175,10 @@ void write_trials_csv(const ExperimentResult& r, const std::string& path) {
       << fmt(t.score_s, 3) << ',' << (t.completed ? 1 : 0) << ',' << fmt(t.assisted_pct, 2) << ','
       << fmt(t.r_max_p90, 4);
     for (double w : t.w_mean) o << ',' << fmt(w, 6);
+    for (std::size_t l = 0; l < r.links.size(); ++l)
+      o << ',' << fmt(l < t.w_max.size() ? t.w_max[l] : 0.0, 6);
     o << ',' << fmt(t.collision_force_n, 4) << ',' << t.submovements << ','
-      << fmt(t.operator_speed, 4) << ',' << t.collided;
+      << fmt(t.operator_speed, 4) << ',' << (t.learning ? 1 : 0) << ',' << t.collided;
     if (servo) o << ',' << fmt(t.assist_pct, 2);
     o << '\n';
   }
@@ -227,6 +230,9 @@ std::string write_summary(const ExperimentResult& r, const std::string& json_pat
                          {"collisions", t.collisions}};
       for (std::size_t l = 0; l < r.links.size() && l < t.w_mean.size(); ++l)
         row["w_mean"][r.links[l]] = t.w_mean[l];
+      for (std::size_t l = 0; l < r.links.size() && l < t.w_max.size(); ++l)
+        row["w_max"][r.links[l]] = t.w_max[l];
+      row["learning"] = t.learning;
       curve.push_back(row);
     }
     j["training_weights"][to_string(k)] = curve;

@@ -44,6 +44,8 @@ const Field kFields[] = {
     {"gain", &OperatorParams::gain},
     {"max_wait", &OperatorParams::max_wait},
     {"steer", &OperatorParams::steer},
+    {"explore", &OperatorParams::explore},
+    {"comfort", &OperatorParams::comfort},
 };
 
 }  // namespace
@@ -94,6 +96,9 @@ Diagnostics OperatorParams::validate(const SourceLoc& where) const {
   positive("gain", gain);
   positive("max_wait", max_wait);
   non_negative("steer", steer);
+  if (!(explore >= 1.0) || !std::isfinite(explore))
+    d.add(where, "operator.explore must be >= 1, got " + std::to_string(explore));
+  non_negative("comfort", comfort);
   return d;
 }
 
@@ -319,8 +324,8 @@ void OperatorModel::plan(double t, const Eigen::Isometry3d& wMe) noexcept {
     }
     const double dxz = std::hypot(dp.x(), dp.z());
     const double theta = rot.norm();
-    const double speed = speed_ * trial_factor_;
-    const double rate = p_.rate * trial_factor_;
+    const double speed = speed_ * trial_factor_ * explore_factor();
+    const double rate = p_.rate * trial_factor_ * explore_factor();
     const double aim = primary_ && dp.norm() > 3.0 * w ? p_.undershoot : 1.0;
     double mt = std::max(
         {fitts(dp.norm(), w), kPeakFactor * aim * dxz / speed, kPeakFactor * theta / rate, 0.2});
@@ -381,7 +386,8 @@ Status OperatorModel::command(double t, const Percept& percept, bool aid_force,
     }
     backoff_dir_ = away;
     amp_ = dist;
-    mt_ = std::max(fitts(dist, 0.02), kPeakFactor * dist / (speed_ * trial_factor_));
+    mt_ = std::max(fitts(dist, 0.02),
+                   kPeakFactor * dist / (speed_ * trial_factor_ * explore_factor()));
     waypoint_ = 0;
     primary_ = true;
   }

@@ -84,6 +84,37 @@ TEST(LinkNetwork, CoActivationRaisesExactlyTheConnectedWeights) {
   EXPECT_EQ(net.connected_pairs(), 1);
 }
 
+TEST(LinkNetwork, LearnedWeightsStopAtWMaxAndStillDecay) {
+  // A long, hard contact: without a cap the weights keep growing; with learning.w_max they stop
+  // there, the mean and the largest weight agree with the weights themselves, and forgetting
+  // still lowers them once the contact ends.
+  skin::Connectivity all;
+  LearningParams capped = hand_learning();
+  capped.w_max = 0.3;
+  LinkNetwork free_net(skinaid::testing::two_by_two(), all, hand_learning(), hand_ratio());
+  LinkNetwork net(skinaid::testing::two_by_two(), all, capped, hand_ratio());
+  const Eigen::Vector2d c(50.0, 0.0), p(1.0, 0.5);
+  for (int i = 0; i < 400; ++i) {
+    free_net.evaluate(c, p);
+    free_net.learn(p, 0.02);
+    net.evaluate(c, p);
+    net.learn(p, 0.02);
+  }
+  EXPECT_GT(free_net.weight(0, 0), 1.0);
+  EXPECT_DOUBLE_EQ(net.weight(0, 0), 0.3);
+  EXPECT_DOUBLE_EQ(net.weight(0, 1), 0.3);
+  EXPECT_DOUBLE_EQ(net.max_weight(), 0.3);
+  const Eigen::MatrixXd w = net.weights();
+  EXPECT_NEAR(net.mean_weight(), w.sum() / net.connected_pairs(), 1e-12);
+  EXPECT_DOUBLE_EQ(net.max_weight(), w.maxCoeff());
+  const Eigen::Vector2d none = Eigen::Vector2d::Zero();
+  for (int i = 0; i < 10; ++i) {
+    net.evaluate(none, p);
+    net.learn(p, 0.02);
+  }
+  EXPECT_LT(net.weight(0, 0), 0.3);
+}
+
 TEST(LinkNetwork, WithoutCollisionsWeightsDecayMonotonicallyToZero) {
   // The shipped experiment-1 gripper link (22 inputs, all connected) with the shipped learning
   // parameters, which satisfy eta * m_conn * p_max^2 < eps.

@@ -81,14 +81,15 @@ TEST(AidParams, EveryErrorWithItsLine) {
   EXPECT_THAT(m,
               HasSubstr(path + ":8: inputs: proximity must be 'normalized' or 'raw', got 'volts'"));
   const std::string fixed = write_temp("bad2.yaml",
-                                       "learning:\n  gamma: -1\n"
+                                       "learning:\n  gamma: -1\n  w_max: 0\n"
                                        "ratio: {beta: 0, epsilon_k: 0}\n"
                                        "feedback: {r_sat: 1.0, k_prox: [1, -1, 1]}\n");
   const std::string m2 = error_of(fixed);
   EXPECT_THAT(m2, HasSubstr(fixed + ":2: learning: gamma must be > 0, got -1"));
-  EXPECT_THAT(m2, HasSubstr(fixed + ":3: ratio: beta must be > 0 s/m, got 0"));
-  EXPECT_THAT(m2, HasSubstr(fixed + ":3: ratio: epsilon_k must be > 0"));
-  EXPECT_THAT(m2, HasSubstr(fixed + ":4: feedback: k_prox must be three values >= 0 N"));
-  EXPECT_THAT(m2, HasSubstr(fixed + ":4: feedback: r_sat must be > 1, got 1"));
+  EXPECT_THAT(m2, HasSubstr(fixed + ":2: learning: w_max must be > 0, got 0"));
+  EXPECT_THAT(m2, HasSubstr(fixed + ":4: ratio: beta must be > 0 s/m, got 0"));
+  EXPECT_THAT(m2, HasSubstr(fixed + ":4: ratio: epsilon_k must be > 0"));
+  EXPECT_THAT(m2, HasSubstr(fixed + ":5: feedback: k_prox must be three values >= 0 N"));
+  EXPECT_THAT(m2, HasSubstr(fixed + ":5: feedback: r_sat must be > 1, got 1"));
   EXPECT_THAT(error_of("/no/aid.yaml"), HasSubstr("/no/aid.yaml: file not found"));
 }

@@ -269,6 +269,82 @@ TEST(Experiment, AidedConditionsLearnInTrainingOnlyAndCollisionsAreNamed) {
   EXPECT_EQ(named, collisions);
 }
 
+TEST(Experiment, AidedTrainingEndsOnceTheOperatorIsComfortable) {
+  // Paper 4.3.5: the participants decided when the training should end, once the aid was
+  // comfortable. Learning (and exploring) stops after the first clean training trial in which
+  // the aid slowed the arm for at least `comfort` seconds; the weights stay as they were from
+  // then on; `none` never learns.
+  const std::string pop = bin("comfort_population.yaml");
+  {
+    std::ifstream in(calib("operators/population.yaml"));
+    std::ofstream out(pop);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("  comfort:", 0) == 0) {
+        out << "  comfort: {dist: constant, value: 0.05, source: test}\n";
+        std::getline(in, line);  // the source line of the shipped entry
+        continue;
+      }
+      out << line << "\n";
+    }
+  }
+  const std::string path = write_config(
+      "comfort_protocol",
+      "operators: 3\nconditions: [none, learned]\npopulation: " + pop +
+          "\nfamiliarization: {sessions: 0, repetitions: 0}\n"
+          "training: {sessions: 2, repetitions: 3}\nmeasured: {sessions: 1, repetitions: 1}\n");
+  const ExperimentConfig c = load_experiment_config(path);
+  ASSERT_EQ(c.operators, 3);
+  const ExperimentResult r = run_experiment(c, RunOptions{});
+  int ended_early = 0;
+  for (int op = 1; op <= 3; ++op) {
+    bool learning = true;
+    std::vector<double> frozen;
+    for (const TrialRecord& t : r.trials) {
+      if (t.operator_id != op) continue;
+      if (t.condition == Condition::kNone || t.phase != "train") {
+        if (t.condition == Condition::kNone) EXPECT_FALSE(t.learning);
+        continue;
+      }
+      if (!learning) {
+        EXPECT_FALSE(t.learning) << "operator " << op << " learned again, trial " << t.trial;
+        EXPECT_EQ(t.w_mean, frozen) << "weights moved after the operator ended the training";
+        continue;
+      }
+      EXPECT_TRUE(t.learning);
+      const double aided_s = t.assisted_pct / 100.0 * t.time_s;
+      if (t.collisions == 0 && aided_s >= 0.05) {
+        learning = false;  // comfortable: the next trials do not learn
+        frozen = t.w_mean;
+        ++ended_early;
+      }
+    }
+  }
+  EXPECT_GT(ended_early, 0) << "no operator reached a comfortable level of aid";
+}
+
+TEST(Experiment, LearnedAidCollidesLessThanNoAid) {
+  // The paper's claim in a small seeded experiment: after the training sessions (learning on,
+  // the operator exploring until the aid is comfortable), the frozen weights slow the operator
+  // before collisions, so the measured sessions of `learned` have fewer collision episodes than
+  // the same operators' `none` sessions. The direction is asserted, not a number.
+  const std::string path = write_config("learned_vs_none",
+                                        "operators: 6\nconditions: [none, learned]\n"
+                                        "familiarization: {sessions: 1, repetitions: 1}\n"
+                                        "training: {sessions: 2, repetitions: 3}\n"
+                                        "measured: {sessions: 2, repetitions: 3}\n");
+  const ExperimentConfig c = load_experiment_config(path);
+  const ExperimentResult r = run_experiment(c, RunOptions{});
+  int none = 0, learned = 0, measured = 0;
+  for (const TrialRecord& t : r.trials) {
+    if (t.phase != "measure") continue;
+    ++measured;
+    (t.condition == Condition::kNone ? none : learned) += t.collisions;
+  }
+  EXPECT_EQ(measured, 2 * 6 * 2 * 3 * 5);
+  EXPECT_GT(none, 0) << "nothing to prevent: the experiment is too easy to test the aid";
+  EXPECT_LT(learned, none) << "learned " << learned << " collision episodes, none " << none;
+}
+
 namespace {
 
 std::string depth_section(const std::string& extra = "") {

@@ -223,6 +223,51 @@ TEST(OperatorModel, AdaptsItsSpeedAcrossTrials) {
   EXPECT_DOUBLE_EQ(op.speed(), p.speed_max);
 }
 
+TEST(OperatorModel, ExploringTheAidMovesFasterByTheExploreFactor) {
+  // Paper 5.4: while the aid learns, the operator moves "slightly above what they could
+  // normally control". The same noise-free reach, with the preferred speed binding, takes
+  // less time while exploring, and the peak commanded speed grows by the explore factor.
+  OperatorParams p = quiet_operator();
+  p.speed = 0.05;
+  p.explore = 1.5;
+  auto peak = [&](bool exploring, double& time) {
+    OperatorModel op(p, direct(), aid::FeedbackParams{}, kDt);
+    op.set_exploring(exploring);
+    EXPECT_EQ(op.exploring(), exploring);
+    op.start_trial(goal(), 1);
+    Percept seen;
+    seen.wMe = start();  // open loop: the first sub-movement as planned
+    model::Vector6 tw;
+    Eigen::Vector3d stylus;
+    double v = 0.0;
+    time = 0.0;
+    for (int k = 0; k < 5000; ++k) {
+      op.command(k * kDt, seen, false, tw, stylus);
+      if (std::string(op.phase()) == "wait") break;
+      v = std::max(v, tw.head<3>().norm());
+      time += kDt;
+    }
+    return v;
+  };
+  double t_normal = 0.0, t_explore = 0.0;
+  const double v_normal = peak(false, t_normal);
+  const double v_explore = peak(true, t_explore);
+  ASSERT_GT(v_normal, 0.0);
+  EXPECT_NEAR(v_explore / v_normal, p.explore, 0.05);
+  EXPECT_LT(t_explore, t_normal / 1.3);
+}
+
+TEST(OperatorModel, ExploreAndComfortAreValidated) {
+  OperatorParams p = quiet_operator();
+  p.explore = 0.9;
+  EXPECT_NE(p.validate().to_string().find("operator.explore must be >= 1"), std::string::npos);
+  p.explore = 1.0;
+  p.comfort = -1.0;
+  EXPECT_NE(p.validate().to_string().find("comfort"), std::string::npos);
+  p.comfort = 0.5;
+  EXPECT_TRUE(p.validate().empty());
+}
+
 TEST(OperatorModel, NonFinitePerceptGivesAZeroCommand) {
   OperatorModel op(quiet_operator(), direct(), aid::FeedbackParams{}, kDt);
   op.start_trial(goal(), 1);

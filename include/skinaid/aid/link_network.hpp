@@ -63,6 +63,8 @@ class LinkNetwork {
   void reset() noexcept;
   //! Mean weight over connected pairs (0 if none) [1].
   double mean_weight() const noexcept;
+  //! Largest weight over connected pairs (0 if none) [1]. O(connected pairs); not loop code.
+  double max_weight() const noexcept;
   //! true where w_kj may be non-zero (q x m).
   const Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& mask() const noexcept { return mask_; }
   //! Index of the virtual sensor each taxel feeds (-1: none).

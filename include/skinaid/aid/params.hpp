@@ -16,6 +16,7 @@
 //! p_max the largest proximity input (1 with normalised inputs). validate() checks the second
 //! condition and the single-input form of the first; validate_for() checks both on a layout.
 
+#include <limits>
 #include <map>
 #include <string>
 
@@ -32,6 +33,10 @@ struct LearningParams {
   double eta = 0.01;           //!< Hebbian gain eta [1]
   double epsilon = 0.2;        //!< discount (forgetting) eps [1]
   double reference_dt = 0.02;  //!< step the rate refers to [s] (paper: ~50 Hz simulation)
+  //! Largest value a learned weight may reach [1]; infinity (the default, the paper's eq. 4)
+  //! for none. With a cap, proximity alone never slows motion along d_k below about
+  //! 1 / (beta (eps_k + w_max sum p)) however hard or long a training contact was.
+  double w_max = std::numeric_limits<double>::infinity();
 };
 
 //! How raw skin readings become network inputs.

@@ -158,12 +158,16 @@ struct TrialRecord {
   double assisted_pct = 0.0;  //!< of the trial time with r_max > 1 [%]
   double r_max_p90 = 0.0;
   std::vector<double> w_mean;      //!< mean weight per layout link after the trial
+  std::vector<double> w_max;       //!< largest weight per layout link after the trial
   double collision_force_n = 0.0;  //!< summed taxel force over contact ticks / ticks per second
   int submovements = 0;
   double operator_speed = 0.0;  //!< the operator's preferred speed during the trial [m/s]
   std::string log_file;         //!< relative to logs/ when logged
   std::string collided;         //!< per collision episode "link:object", ';'-separated
   double assist_pct = 0.0;      //!< of the trial time the command assist was active [%]
+  //! Learning was on in this trial (aided training until the operator ended it, see
+  //! OperatorParams::comfort).
+  bool learning = false;
 };
 
 //! Everything the runner produced.

@@ -33,6 +33,11 @@
 //!  - Across trials the preferred speed adapts: up after a clean trial, down after one with
 //!    collisions (the paper's participants traded speed against the 10 s penalty, sec. 4.3.3).
 //!    This rule is ours.
+//!  - Training the aid (paper 4.3.5 and 5.4): while the aid learns, the operator explores it,
+//!    moving "at a velocity that was slightly above what they could normally control"
+//!    (speed and rate times `explore`, set_exploring()); the experiment runner ends the learning
+//!    once the operator has a comfortable level of aid ("could decide when the training should
+//!    be ended"): a clean trial in which the aid was felt for at least `comfort` seconds.
 //! Deterministic for a seed. command() allocates nothing and never throws.
 
 #include <Eigen/Geometry>
@@ -76,6 +81,14 @@ struct OperatorParams {
   //! so that alignment also brings the tip onto the approach line, and steering on top of it
   //! overshoots sideways.
   double steer = 0.0;
+  //! While exploring the aid in training (set_exploring): factor on the preferred speed and
+  //! rate, >= 1 (1: no exploration) [1]. Paper 5.4: "slightly above what they could normally
+  //! control".
+  double explore = 1.0;
+  //! Comfortable level of aid: the operator ends the learning after a clean training trial in
+  //! which the aid slowed the arm (r_max > 1) for at least this long; 0: never (learning stays
+  //! on for all training trials) [s].
+  double comfort = 0.0;
   //! Every problem, e.g. "operator.speed must be > 0, got -1".
   Diagnostics validate(const SourceLoc& where = {}) const;
 };
@@ -143,6 +156,9 @@ class OperatorModel {
   void end_trial(int collisions) noexcept;
 
   double speed() const noexcept { return speed_; }  //!< current preferred speed [m/s]
+  //! Exploring the aid (training with learning on): speed and rate times params().explore.
+  void set_exploring(bool on) noexcept { exploring_ = on; }
+  bool exploring() const noexcept { return exploring_; }
   const OperatorParams& params() const noexcept { return p_; }
   int submovements() const noexcept { return submovements_; }  //!< in this trial
   //! Current phase name (plan, move, wait, hold, backoff) for logs and tests.
@@ -162,6 +178,7 @@ class OperatorModel {
               Eigen::Vector2d& rot) const noexcept;
   void plan(double t, const Eigen::Isometry3d& wMe) noexcept;
   double fitts(double distance, double width) const noexcept;
+  double explore_factor() const noexcept { return exploring_ ? p_.explore : 1.0; }
 
   OperatorParams p_;
   ApproachPlan plan_;
@@ -175,6 +192,7 @@ class OperatorModel {
   int waypoint_ = 0;
   double tol_scale_ = 1.0;  // tightened when the goal is "reached" but not completed
   double trial_factor_ = 1.0;
+  bool exploring_ = false;
   int collisions_seen_ = 0;
   int submovements_ = 0;
   int backups_ = 0;
