@@ -176,9 +176,12 @@ def load_trials(path):
     """The trials, plus the aid link names of the w_mean:<link> columns (in column order)."""
     table = Table(path)
     w_cols = [c for c in table.columns if c.startswith("w_mean:")]
-    trials = table.records(TRIAL_COLUMNS + [(c, FLOAT) for c in w_cols])
+    # `learning` (1 while the aid learned) is newer than the other columns: optional.
+    extra = [("learning", FLAG)] if "learning" in table.columns else []
+    trials = table.records(TRIAL_COLUMNS + extra + [(c, FLOAT) for c in w_cols])
     for t in trials:
         t["w_mean"] = [t.pop(c) for c in w_cols]
+        t.setdefault("learning", t["phase"] == "train" and t["condition"] != "none")
     return trials, [c.split(":", 1)[1] for c in w_cols], table.meta
 
 
@@ -563,6 +566,8 @@ def plot_training(ex, condition="learned"):
                            zorder=1)
             if prev is not None and prev["session"] != r["session"]:
                 ax.axvline(xi - 0.5, color="black", ls=":", lw=0.7, zorder=1)
+            if not r["learning"]:  # the operator had ended the learning: weights frozen
+                ax.axvspan(xi - 0.5, xi + 0.5, color="0.92", zorder=0, lw=0)
         ax.plot(x, [r["w_mean"][-1] for r in rows], color="green", lw=2.8, zorder=3)
         twin = ax.twinx()
         twin.plot(x, [r["assisted_pct"] for r in rows], color="tab:blue", lw=0.9)
@@ -582,8 +587,9 @@ def plot_training(ex, condition="learned"):
     handles = [Line2D([], [], color="green", lw=2.8, label=f"mean learned weight, {link}"),
                Line2D([], [], color="0.6", lw=3, label="collision (width grows with force)"),
                Line2D([], [], color="tab:blue", lw=0.9, label="assisted time [%]"),
-               Line2D([], [], color="black", ls=":", lw=0.7, label="new session")]
-    fig.legend(handles=handles, loc="lower center", ncol=4)
+               Line2D([], [], color="black", ls=":", lw=0.7, label="new session"),
+               Patch(color="0.92", label="learning ended by the operator")]
+    fig.legend(handles=handles, loc="lower center", ncol=5)
     fig.suptitle(f"{ex.name}: development of the learned aid during training ({condition})")
     fig.tight_layout(rect=(0, 0.06, 1, 1))
     return fig, f"{len(ops)} operators, {len(train)} training trials"
