@@ -388,11 +388,10 @@ struct Seen {
 // trains on with frozen weights at the normal speed.
 struct TrainingState {
   bool ended = false;
-  // Before a trial: whether it learns (and the operator explores).
-  bool begin(OperatorModel& op, bool learning_phase) noexcept {
-    const bool learn = learning_phase && !ended;
-    op.set_exploring(learn);
-    return learn;
+  // Before a trial: whether it learns (rec.learning; the operator explores while it does).
+  void begin(OperatorModel& op, bool learning_phase, TrialRecord& rec) noexcept {
+    rec.learning = learning_phase && !ended;
+    op.set_exploring(rec.learning);
   }
   void end(OperatorModel& op, const TrialRecord& rec) noexcept {
     const double comfort = op.params().comfort;
@@ -827,9 +826,8 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
     for (int k = 0; k < c.pretrain_trials; ++k) {
       TrialRecord rec;
       const int task = c.training_tasks[static_cast<std::size_t>(k) % c.training_tasks.size()];
-      const bool learn = training.begin(run.op(), true);
-      rec.learning = learn;
-      run.trial(Condition::kLearned, learn, task,
+      training.begin(run.op(), true, rec);
+      run.trial(Condition::kLearned, rec.learning, task,
                 seed_of(c.seed, {200, static_cast<std::uint64_t>(k)}), rec, nullptr);
       training.end(run.op(), rec);
     }
@@ -889,7 +887,7 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
                     {"task", std::to_string(p.rec.task)},
                     {"seed", std::to_string(p.rec.seed)}});
           }
-          p.rec.learning = training.begin(run.op(), p.learning);
+          training.begin(run.op(), p.learning, p.rec);
           run.trial(p.rec.condition, p.rec.learning, p.rec.task, p.rec.seed, p.rec, log.get());
           training.end(run.op(), p.rec);
           if (log) log->flush();
