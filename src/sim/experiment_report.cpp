@@ -175,8 +175,7 @@ void write_trials_csv(const ExperimentResult& r, const std::string& path) {
       << fmt(t.score_s, 3) << ',' << (t.completed ? 1 : 0) << ',' << fmt(t.assisted_pct, 2) << ','
       << fmt(t.r_max_p90, 4);
     for (double w : t.w_mean) o << ',' << fmt(w, 6);
-    for (std::size_t l = 0; l < r.links.size(); ++l)
-      o << ',' << fmt(l < t.w_max.size() ? t.w_max[l] : 0.0, 6);
+    for (double w : t.w_max) o << ',' << fmt(w, 6);
     o << ',' << fmt(t.collision_force_n, 4) << ',' << t.submovements << ','
       << fmt(t.operator_speed, 4) << ',' << (t.learning ? 1 : 0) << ',' << t.collided;
     if (servo) o << ',' << fmt(t.assist_pct, 2);

@@ -324,8 +324,8 @@ void OperatorModel::plan(double t, const Eigen::Isometry3d& wMe) noexcept {
     }
     const double dxz = std::hypot(dp.x(), dp.z());
     const double theta = rot.norm();
-    const double speed = speed_ * trial_factor_ * explore_factor();
-    const double rate = p_.rate * trial_factor_ * explore_factor();
+    const double speed = speed_ * pace();
+    const double rate = p_.rate * pace();
     const double aim = primary_ && dp.norm() > 3.0 * w ? p_.undershoot : 1.0;
     double mt = std::max(
         {fitts(dp.norm(), w), kPeakFactor * aim * dxz / speed, kPeakFactor * theta / rate, 0.2});
@@ -386,8 +386,7 @@ Status OperatorModel::command(double t, const Percept& percept, bool aid_force,
     }
     backoff_dir_ = away;
     amp_ = dist;
-    mt_ = std::max(fitts(dist, 0.02),
-                   kPeakFactor * dist / (speed_ * trial_factor_ * explore_factor()));
+    mt_ = std::max(fitts(dist, 0.02), kPeakFactor * dist / (speed_ * pace()));
     waypoint_ = 0;
     primary_ = true;
   }

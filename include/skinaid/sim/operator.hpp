@@ -178,7 +178,9 @@ class OperatorModel {
               Eigen::Vector2d& rot) const noexcept;
   void plan(double t, const Eigen::Isometry3d& wMe) noexcept;
   double fitts(double distance, double width) const noexcept;
-  double explore_factor() const noexcept { return exploring_ ? p_.explore : 1.0; }
+  // Factor on the preferred speed and rate in this trial: caution after collisions, times the
+  // explore factor while exploring the aid.
+  double pace() const noexcept { return trial_factor_ * (exploring_ ? p_.explore : 1.0); }
 
   OperatorParams p_;
   ApproachPlan plan_;
