@@ -23,7 +23,7 @@ packages=(
   python3-matplotlib python3-numpy
   gcc-avr avr-libc
   libx11-dev libssl-dev libjpeg62-turbo-dev libopenni2-dev
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev librapidcheck-dev
 )
 
 missing=()
