@@ -3,7 +3,7 @@ find_package(nlohmann_json REQUIRED)
 add_executable(skinaid skinaid.cpp cmd_model.cpp cmd_skin.cpp cmd_report.cpp cmd_sensor.cpp
   cmd_audio.cpp cmd_replay.cpp cmd_scene.cpp cmd_simulate.cpp cmd_experiment.cpp cmd_perceive.cpp
   cmd_servo.cpp cmd_calibrate.cpp cmd_hw.cpp cmd_hw_i2c.cpp cmd_hw_serial.cpp
-  cmd_security.cpp cmd_stations.cpp)
+  cmd_security.cpp cmd_stations.cpp cmd_soak.cpp)
 find_package(PCL 1.12 REQUIRED COMPONENTS common io filters)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 target_link_libraries(skinaid PRIVATE skinaid::sim skinaid::aid skinaid::skin skinaid::perception

@@ -1,7 +1,15 @@
 // skinaid robot / skinaid operator: the tele-assistance stations on Cyclone DDS (issue 9).
+#include <fcntl.h>
+#include <poll.h>
+#include <unistd.h>
+
 #include <csignal>
 #include <cstdio>
 #include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
 
 #include "commands.hpp"
 #include "skinaid/net/stations.hpp"
@@ -26,6 +34,57 @@ void install_stop_handlers() {
   std::signal(SIGPIPE, SIG_IGN);
 }
 
+// `--faults FIFO`: lines "<fault> <seconds>" (names as net::to_string(InjectedFault)) read
+// from a named pipe and injected into the running station; for fault-injection tests and
+// drills. A bad line is reported on stderr and ignored.
+class FaultControl {
+ public:
+  FaultControl(const std::string& path, net::RobotStation& station) : station_(station) {
+    // O_RDWR: the open does not wait for a writer, and EOF never comes between writers.
+    fd_ = ::open(path.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);
+    if (fd_ < 0)
+      throw std::runtime_error("--faults " + path + ": cannot open (make it with mkfifo)");
+    thread_ = std::thread([this] { loop(); });
+  }
+  ~FaultControl() {
+    quit_.store(true);
+    thread_.join();
+    ::close(fd_);
+  }
+
+ private:
+  void loop() {
+    std::string partial;
+    while (!quit_.load()) {
+      pollfd p{fd_, POLLIN, 0};
+      if (::poll(&p, 1, 100) <= 0) continue;
+      char buf[256];
+      const ssize_t n = ::read(fd_, buf, sizeof buf);
+      if (n <= 0) continue;
+      partial.append(buf, static_cast<std::size_t>(n));
+      std::size_t pos;
+      while ((pos = partial.find('\n')) != std::string::npos) {
+        std::istringstream line(partial.substr(0, pos));
+        partial.erase(0, pos + 1);
+        std::string name;
+        double seconds = 0.0;
+        net::InjectedFault f;
+        if (line >> name >> seconds && net::parse_injected_fault(name, f)) {
+          station_.inject_fault(f, seconds);
+        } else {
+          std::fprintf(stderr,
+                       "robot: --faults: expected '<fault> <seconds>', fault one of "
+                       "loop_stall overruns board_silent serial_garbage si1143_nak\n");
+        }
+      }
+    }
+  }
+  net::RobotStation& station_;
+  int fd_ = -1;
+  std::atomic<bool> quit_{false};
+  std::thread thread_;
+};
+
 }  // namespace
 
 void add_station_commands(CLI::App& app) {
@@ -33,7 +92,7 @@ void add_station_commands(CLI::App& app) {
     std::string config, log, record;
     int domain = -1;
     double duration = -1.0;
-    std::string partition;
+    std::string partition, faults;
     bool no_status = false;
   };
   auto r = std::make_shared<Args>();
@@ -47,6 +106,9 @@ void add_station_commands(CLI::App& app) {
   robot->add_option("--partition", r->partition, "override dds.partition");
   robot->add_option("--log", r->log, "override the run-log path");
   robot->add_option("--duration", r->duration, "override control.duration [s] (0: until SIGINT)");
+  robot->add_option("--faults", r->faults,
+                    "named pipe of injected faults, lines '<fault> <seconds>' (fault-injection "
+                    "tests and drills; see docs/safety.md)");
   robot->callback([r] {
     net::RobotStationParams p = net::load_robot_station_params(r->config);
     if (r->domain >= 0) p.dds.domain = r->domain;
@@ -55,6 +117,8 @@ void add_station_commands(CLI::App& app) {
     if (r->duration >= 0) p.duration = r->duration;
     install_stop_handlers();
     net::RobotStation station(p);
+    std::unique_ptr<FaultControl> faults;
+    if (!r->faults.empty()) faults = std::make_unique<FaultControl>(r->faults, station);
     station.run(g_stop);
     if (!p.log.empty()) std::printf("robot: wrote %s\n", p.log.c_str());
   });

@@ -35,6 +35,8 @@ void add_hw_serial_commands(CLI::App& hw);
 void add_security_commands(CLI::App& app);
 //! `skinaid robot`, `skinaid operator`: the DDS stations (cmd_stations.cpp).
 void add_station_commands(CLI::App& app);
+//! `skinaid soak`: long runs with seeded fault injection (cmd_soak.cpp).
+void add_soak_command(CLI::App& app);
 
 //! Create a directory and its parents (nothing when it exists); throws std::runtime_error
 //! naming the path on failure.

@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
   skinaid::tools::add_hw_commands(app);
   skinaid::tools::add_security_commands(app);
   skinaid::tools::add_station_commands(app);
+  skinaid::tools::add_soak_command(app);
   skinaid::tools::add_report_command(app);
   try {
     app.parse(argc, argv);

@@ -165,6 +165,9 @@ void AidedRobot::setVelocity(const vpRobot::vpControlFrameType frame, const vpCo
   if (s != Status::kOk || result_.stopped) {
     stop_tick(s == Status::kOk ? Status::kNonFinite : s);
     sent_ = 0.0;
+  } else if (output_ != nullptr && output_->apply(result_.qdot_out) != Status::kOk) {
+    stop_tick(Status::kNonFinite);
+    sent_ = 0.0;
   } else {
     copy(result_.qdot_out, sent_);
     last_status_ = inverse_status;

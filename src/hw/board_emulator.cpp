@@ -360,7 +360,9 @@ Status BoardEmulator::run(double duration, const volatile int* stop) noexcept {
         if (next_hb[b] < now) next_hb[b] = now + board.config.heartbeat_ms * 1e-3;
       }
       if (now >= next_sample[b]) {
-        const Status s = send_samples(static_cast<int>(b));
+        const Status s = garbage_.load(std::memory_order_relaxed)
+                             ? send_garbage(48)
+                             : send_samples(static_cast<int>(b));
         if (s == Status::kTimeout)
           ++frames_lost_;
         else if (s != Status::kOk)

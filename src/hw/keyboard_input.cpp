@@ -29,6 +29,8 @@ Diagnostics KeyboardConfig::validate(const SourceLoc& where) const {
     d.add(where, "keyboard.angle_travel must be >= angle_step");
   }
   if (!std::isfinite(tau) || tau < 0.0) d.add(where, "keyboard.tau must be >= 0 [s]");
+  if (!std::isfinite(enable_hold) || !(enable_hold > 0.0) || enable_hold > 2.0)
+    d.add(where, "keyboard.enable_hold must be in (0, 2] [s]");
   return d;
 }
 
@@ -67,7 +69,7 @@ InputCapabilities KeyboardInput::capabilities() const noexcept {
   c.orientation = true;
   c.absolute = false;
   c.force = false;
-  c.enable_button = false;  // a toggle, not a held button
+  c.enable_button = true;  // held space bar (auto-repeat keeps it), see enable_hold
   c.buttons = 0;
   return c;
 }
@@ -112,11 +114,11 @@ void KeyboardInput::key(char k) noexcept {
       add(kApitch, -a);
       break;
     case ' ':
-      enable_ = !enable_;
+      enable_until_ = now_ + config_.enable_hold;
       break;
     case 'x':
       for (double& v : axis_) v = 0.0;
-      enable_ = false;
+      enable_until_ = -1.0;
       break;
     default:
       --keys_;
@@ -170,6 +172,7 @@ void KeyboardInput::byte(unsigned char c) noexcept {
 
 Status KeyboardInput::poll(InputSample& out) noexcept {
   const double now = clock_.now();
+  now_ = now;
   if (gone_) {
     out = InputSample{};
     out.t = now;
@@ -213,7 +216,7 @@ Status KeyboardInput::poll(InputSample& out) noexcept {
   out.pitch = axis_[kApitch];
   out.yaw = axis_[kAyaw];
   out.buttons = 0;
-  out.enable = enable_;
+  out.enable = now < enable_until_;
   return Status::kOk;
 }
 

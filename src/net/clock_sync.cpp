@@ -33,6 +33,10 @@ const char* to_string(SyncResult result) noexcept {
       return "outlier";
     case SyncResult::kJump:
       return "jump";
+    case SyncResult::kUnmatched:
+      return "unmatched";
+    case SyncResult::kUnknownPeer:
+      return "unknown_peer";
   }
   return "unknown";
 }
@@ -217,6 +221,92 @@ std::uint64_t ClockSync::rejected() const noexcept {
   std::uint64_t n = 0;
   for (std::size_t i = 1; i < kSyncResultCount; ++i) {
     if (static_cast<SyncResult>(i) != SyncResult::kJump) n += counts_[i];
+  }
+  return n;
+}
+
+// ---------------------------------------------------------------------------------------------
+// PeerClockSync
+
+namespace {
+
+// Largest difference between the echoed and the recorded request send time [s] (the echo
+// travels as int64 nanoseconds).
+constexpr double kEchoTolerance = 1e-6;
+
+}  // namespace
+
+PeerClockSync::PeerClockSync(const ClockSyncParams& params)
+    : params_(params), peers_{Peer(params), Peer(params), Peer(params), Peer(params)} {
+  static_assert(kMaxPeers == 4, "peers_ initialiser lists kMaxPeers entries");
+}
+
+void PeerClockSync::request_sent(std::uint64_t id, double r1) noexcept {
+  if (id == 0) return;
+  requests_[id % kMaxOutstanding] = {id, r1};
+}
+
+PeerClockSync::Peer* PeerClockSync::slot_for(std::uint64_t key, double now) noexcept {
+  Peer* free_slot = nullptr;
+  Peer* oldest = &peers_[0];
+  for (Peer& p : peers_) {
+    if (p.key == key) return &p;
+    if (p.key == 0 && free_slot == nullptr) free_slot = &p;
+    if (p.last_heard < oldest->last_heard) oldest = &p;
+  }
+  Peer* s = free_slot != nullptr ? free_slot : oldest;
+  s->key = key;
+  s->last_id = 0;
+  s->last_heard = now;
+  s->sync.clear();
+  return s;
+}
+
+SyncResult PeerClockSync::add_reply(std::uint64_t peer, std::uint64_t id, double echoed_r1,
+                                    double o2, double o3, double r4, double now) noexcept {
+  auto reject = [this](SyncResult r) {
+    ++counts_[static_cast<std::size_t>(r)];
+    return r;
+  };
+  if (peer == 0) return reject(SyncResult::kUnknownPeer);
+  const Request& q = requests_[id % kMaxOutstanding];
+  if (id == 0 || q.id != id || !std::isfinite(echoed_r1) ||
+      !(std::fabs(echoed_r1 - q.r1) <= kEchoTolerance)) {
+    return reject(SyncResult::kUnmatched);
+  }
+  for (const Peer& p : peers_) {
+    if (p.key == peer && id <= p.last_id) return reject(SyncResult::kUnmatched);
+  }
+  Peer* p = slot_for(peer, now);
+  p->last_id = id;
+  p->last_heard = now;
+  return p->sync.add_robot_initiated(q.r1, o2, o3, r4, now);
+}
+
+ClockEstimate PeerClockSync::estimate(std::uint64_t peer, double now) const noexcept {
+  const ClockSync* s = this->peer(peer);
+  return s != nullptr ? s->estimate(now) : ClockEstimate{};
+}
+
+const ClockSync* PeerClockSync::peer(std::uint64_t peer) const noexcept {
+  if (peer == 0) return nullptr;
+  for (const Peer& p : peers_) {
+    if (p.key == peer) return &p.sync;
+  }
+  return nullptr;
+}
+
+std::uint64_t PeerClockSync::count(SyncResult result) const noexcept {
+  std::uint64_t n = counts_[static_cast<std::size_t>(result)];
+  for (const Peer& p : peers_) n += p.sync.count(result);
+  return n;
+}
+
+std::uint64_t PeerClockSync::rejected() const noexcept {
+  std::uint64_t n = 0;
+  for (std::size_t i = 0; i < kSyncResultCount; ++i) {
+    const auto r = static_cast<SyncResult>(i);
+    if (r != SyncResult::kAccepted && r != SyncResult::kJump) n += count(r);
   }
   return n;
 }

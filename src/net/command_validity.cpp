@@ -49,6 +49,16 @@ const char* to_string(GateReason reason) noexcept {
       return "travel_exceeded";
     case GateReason::kExpired:
       return "expired";
+    case GateReason::kWrongSession:
+      return "wrong_session";
+    case GateReason::kNewSession:
+      return "new_session";
+    case GateReason::kSequenceJump:
+      return "sequence_jump";
+    case GateReason::kNeedsRelease:
+      return "needs_release";
+    case GateReason::kFault:
+      return "fault";
   }
   return "unknown";
 }
@@ -93,6 +103,19 @@ Diagnostics CommandValidityParams::validate() const {
     }
   };
   positive(max_ttl, "max_ttl", "s");
+  if (std::isfinite(max_ttl) && max_ttl > kMaxWireTtl) {
+    d.add(w, "command_validity.max_ttl must be <= " + num(kMaxWireTtl) +
+                 " s (the command message carries the TTL as uint32 nanoseconds), got " +
+                 num(max_ttl));
+  }
+  if (!(std::isfinite(max_sequence_jump) && max_sequence_jump >= 1.0)) {
+    d.add(w, "command_validity.max_sequence_jump must be finite and >= 1 sample, got " +
+                 num(max_sequence_jump));
+  }
+  if (!(std::isfinite(max_sequence_rate) && max_sequence_rate >= 0.0)) {
+    d.add(w, "command_validity.max_sequence_rate must be finite and >= 0 samples/s, got " +
+                 num(max_sequence_rate));
+  }
   positive(max_linear_travel, "max_linear_travel", "m");
   positive(max_angular_travel, "max_angular_travel", "rad");
   positive(max_joint_travel, "max_joint_travel", "rad");
@@ -118,10 +141,11 @@ bool read_command_validity(YamlReader& r, const YAML::Node& node, CommandValidit
   const char* ctx = "command_validity";
   if (!r.expect_map(node, ctx)) return false;
   out.loc = r.loc(node);
-  r.reject_unknown_keys(node, ctx,
-                        {"space", "axes", "max_ttl", "future_tolerance", "require_clock_sync",
-                         "max_linear_travel", "max_angular_travel", "max_joint_travel",
-                         "travel_policy", "clock_sync", "stop_ramp", "delay_injection"});
+  r.reject_unknown_keys(
+      node, ctx,
+      {"space", "axes", "max_ttl", "future_tolerance", "require_clock_sync", "max_linear_travel",
+       "max_angular_travel", "max_joint_travel", "max_sequence_jump", "max_sequence_rate",
+       "travel_policy", "clock_sync", "stop_ramp", "delay_injection"});
   std::string space = to_string(out.space);
   if (r.read_optional(node, "space", ctx, space)) {
     if (space == "twist") {
@@ -139,6 +163,8 @@ bool read_command_validity(YamlReader& r, const YAML::Node& node, CommandValidit
   r.read_optional(node, "max_linear_travel", ctx, out.max_linear_travel);
   r.read_optional(node, "max_angular_travel", ctx, out.max_angular_travel);
   r.read_optional(node, "max_joint_travel", ctx, out.max_joint_travel);
+  r.read_optional(node, "max_sequence_jump", ctx, out.max_sequence_jump);
+  r.read_optional(node, "max_sequence_rate", ctx, out.max_sequence_rate);
   std::string policy = to_string(out.travel_policy);
   if (r.read_optional(node, "travel_policy", ctx, policy)) {
     if (policy == "clamp") {
@@ -234,6 +260,19 @@ CommandValidityParams load_command_validity_params(const std::string& path) {
 
 CommandGate::CommandGate(const CommandValidityParams& params) : params_(params) {
   params.validate().throw_if_any("invalid command validity parameters");
+  const std::vector<double>& vmax = params.stop_ramp.max_velocity;
+  for (std::size_t i = 0; i < kMaxCommandAxes; ++i) {
+    speed_limit_[i] = vmax.size() == 1  ? vmax[0]
+                      : i < vmax.size() ? vmax[i]
+                                        : std::numeric_limits<double>::infinity();
+  }
+  if (vmax.size() > 1 && vmax.size() != static_cast<std::size_t>(params.axes)) {
+    Diagnostics d;
+    d.add(params.loc, "command_validity.stop_ramp.max_velocity must have 1 value or " +
+                          std::to_string(params.axes) + " (one per command axis), got " +
+                          std::to_string(vmax.size()));
+    d.throw_if_any("invalid command validity parameters");
+  }
 }
 
 GateReason CommandGate::finish(GateReason reason) noexcept {
@@ -245,6 +284,13 @@ void CommandGate::halt(GateReason reason) noexcept {
   in_force_ = false;
   latched_ = true;
   stop_reason_ = reason;
+  if (reason != GateReason::kDisabled && reason != GateReason::kNewSession) needs_release_ = true;
+}
+
+void CommandGate::take_sequence(std::uint64_t sequence, double now) noexcept {
+  has_sequence_ = true;
+  last_sequence_ = sequence;
+  sequence_time_ = now;
 }
 
 GateReason CommandGate::submit(const TimedCommand& cmd, double now,
@@ -253,69 +299,100 @@ GateReason CommandGate::submit(const TimedCommand& cmd, double now,
   if (cmd.space != params_.space || cmd.axes != params_.axes) {
     return finish(GateReason::kSizeMismatch);
   }
-  // 2. non-finite anything: stop, whatever the sequence number says
-  bool finite = std::isfinite(cmd.send_time) && std::isfinite(cmd.ttl) && std::isfinite(now);
-  for (std::size_t i = 0; i < cmd.axes; ++i) finite = finite && std::isfinite(cmd.velocity[i]);
-  if (!finite) {
-    if (!has_sequence_ || cmd.sequence > last_sequence_) {
-      has_sequence_ = true;
-      last_sequence_ = cmd.sequence;
-    }
-    halt(GateReason::kNonFinite);
-    return finish(GateReason::kNonFinite);
-  }
-  // 3. sequence
-  if (has_sequence_ && cmd.sequence <= last_sequence_) {
-    return finish(cmd.sequence == last_sequence_ ? GateReason::kDuplicate : GateReason::kReordered);
-  }
-  has_sequence_ = true;
-  last_sequence_ = cmd.sequence;
   auto stop = [this](GateReason r) {
     halt(r);
     return finish(r);
   };
-  // 4. dead-man
-  if (!cmd.enable) return stop(GateReason::kDisabled);
-  // 5. ttl
-  if (!(cmd.ttl > 0.0 && cmd.ttl <= params_.max_ttl)) return stop(GateReason::kTtlInvalid);
-  // 6. clock
+  // 2. non-finite anything: stop, whatever the session and sequence say (the window is kept)
+  bool finite = std::isfinite(cmd.send_time) && std::isfinite(cmd.ttl) && std::isfinite(now);
+  for (std::size_t i = 0; i < cmd.axes; ++i) finite = finite && std::isfinite(cmd.velocity[i]);
+  if (!finite) return stop(GateReason::kNonFinite);
+  // 3. session: a new one is adopted only when announced with enable released, at rest, and
+  // (checks 6-9) fresh; a sample of another session that fails is dropped without a stop
+  const bool new_session = !has_session_ || cmd.session != session_;
+  if (new_session) {
+    if (cmd.enable || in_force_ || !arm_at_rest_) return finish(GateReason::kWrongSession);
+  } else {
+    // 4. sequence
+    if (has_sequence_ && cmd.sequence <= last_sequence_) {
+      return finish(cmd.sequence == last_sequence_ ? GateReason::kDuplicate
+                                                   : GateReason::kReordered);
+    }
+    // 5. bounded jump (in doubles: the difference can be up to 2^64)
+    if (has_sequence_) {
+      const double jump = static_cast<double>(cmd.sequence - last_sequence_);
+      const double allowed = params_.max_sequence_jump +
+                             params_.max_sequence_rate * std::max(0.0, now - sequence_time_);
+      if (jump > allowed) return finish(GateReason::kSequenceJump);
+    }
+  }
+  auto reject = [&](GateReason r) {
+    return new_session ? finish(GateReason::kWrongSession) : stop(r);
+  };
+  // 6. ttl
+  if (!(cmd.ttl > 0.0 && cmd.ttl <= params_.max_ttl)) return reject(GateReason::kTtlInvalid);
+  // 7. clock
   ClockEstimate c = clock;
   const bool clock_ok =
       c.valid && std::isfinite(c.offset) && std::isfinite(c.uncertainty) && c.uncertainty >= 0.0;
   if (!clock_ok) {
-    if (params_.require_clock_sync) return stop(GateReason::kNoClockSync);
+    if (params_.require_clock_sync) return reject(GateReason::kNoClockSync);
     c = ClockEstimate::same_clock();
   }
-  // 7., 8. age on the robot clock
+  // 8., 9. age on the robot clock
   const double sent = cmd.send_time + c.offset;  // [s, robot clock]
   const double age = now - sent;
-  if (age - c.uncertainty < -params_.future_tolerance) return stop(GateReason::kFromFuture);
+  if (age - c.uncertainty < -params_.future_tolerance) return reject(GateReason::kFromFuture);
   const double age_conservative = age + c.uncertainty;
-  if (!(age_conservative < cmd.ttl)) return stop(GateReason::kStale);
-  // 9. travel bound
+  if (!(age_conservative < cmd.ttl)) return reject(GateReason::kStale);
+  if (new_session) {
+    has_session_ = true;
+    session_ = cmd.session;
+    take_sequence(cmd.sequence, now);
+    needs_release_ = false;  // the announcement is the release
+    return stop(GateReason::kNewSession);
+  }
+  // fresh and in sequence from here on
+  take_sequence(cmd.sequence, now);
+  // 10. dead-man; 11. a fault since the last release
+  if (!cmd.enable) {
+    needs_release_ = false;
+    return stop(GateReason::kDisabled);
+  }
+  if (needs_release_) return stop(GateReason::kNeedsRelease);
+  // 12. speed limit and travel bound: one scale factor, direction kept
   double scale = 1.0;
+  for (std::size_t i = 0; i < cmd.axes; ++i) {
+    const double a = std::fabs(cmd.velocity[i]);
+    if (a > speed_limit_[i]) scale = std::min(scale, speed_limit_[i] / a);
+  }
+  bool over_travel = false;
   if (params_.space == CommandSpace::kTwist) {
     const double* v = cmd.velocity.data();
-    const double lin = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    const double ang = std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5]);
+    const double lin = scale * std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    const double ang = scale * std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5]);
+    double t = 1.0;
     if (lin * cmd.ttl > params_.max_linear_travel) {
-      scale = std::min(scale, params_.max_linear_travel / (lin * cmd.ttl));
+      t = std::min(t, params_.max_linear_travel / (lin * cmd.ttl));
     }
     if (ang * cmd.ttl > params_.max_angular_travel) {
-      scale = std::min(scale, params_.max_angular_travel / (ang * cmd.ttl));
+      t = std::min(t, params_.max_angular_travel / (ang * cmd.ttl));
     }
+    over_travel = t < 1.0;
+    scale *= t;
   } else {
     double m = 0.0;
-    for (std::size_t i = 0; i < cmd.axes; ++i) m = std::max(m, std::fabs(cmd.velocity[i]));
+    for (std::size_t i = 0; i < cmd.axes; ++i) m = std::max(m, scale * std::fabs(cmd.velocity[i]));
     if (m * cmd.ttl > params_.max_joint_travel) {
-      scale = params_.max_joint_travel / (m * cmd.ttl);
+      over_travel = true;
+      scale *= params_.max_joint_travel / (m * cmd.ttl);
     }
   }
-  const bool clamped = scale < 1.0;
-  if (clamped && params_.travel_policy == TravelPolicy::kReject) {
+  if (over_travel && params_.travel_policy == TravelPolicy::kReject) {
     return stop(GateReason::kTravelExceeded);
   }
-  // 10. in force until its expiry
+  // 13. in force until its expiry
+  const bool clamped = scale < 1.0;
   current_ = cmd;
   if (clamped) {
     for (std::size_t i = 0; i < cmd.axes; ++i) current_.velocity[i] *= scale;
@@ -341,17 +418,27 @@ void CommandGate::stop() noexcept {
   halt(GateReason::kDisabled);
 }
 
+void CommandGate::fault() noexcept {
+  halt(GateReason::kFault);
+  ++counts_[static_cast<std::size_t>(GateReason::kFault)];
+}
+
 void CommandGate::reset_session() noexcept {
   has_sequence_ = false;
   last_sequence_ = 0;
+  has_session_ = false;
+  session_ = 0;
   halt(GateReason::kDisabled);
+  needs_release_ = true;
 }
 
 std::uint64_t CommandGate::rejected() const noexcept {
   std::uint64_t n = 0;
   for (std::size_t i = 0; i < kGateReasonCount; ++i) {
     const auto r = static_cast<GateReason>(i);
-    if (!accepted(r) && r != GateReason::kExpired) n += counts_[i];
+    if (!accepted(r) && r != GateReason::kExpired && r != GateReason::kFault &&
+        r != GateReason::kNewSession)
+      n += counts_[i];
   }
   return n;
 }

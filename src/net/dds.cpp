@@ -262,9 +262,19 @@ Status Reader::take(void* sample, bool& taken, SampleMeta* meta) noexcept {
       meta->source_time = info.source_timestamp;
       meta->reception_time = 0;
       meta->valid_data = true;
+      meta->publication = info.publication_handle;
     }
     return Status::kOk;
   }
+}
+
+dds_instance_handle_t Reader::participant_of(dds_instance_handle_t publication) const noexcept {
+  if (!reader_.valid() || publication == 0) return 0;
+  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader_.handle(), publication);
+  if (ep == nullptr) return 0;
+  const dds_instance_handle_t p = ep->participant_instance_handle;
+  dds_builtintopic_free_endpoint(ep);
+  return p;
 }
 
 int Reader::matched_writers() const noexcept {

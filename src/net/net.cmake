@@ -14,7 +14,7 @@ skinaid_add_module(net
           ${CMAKE_CURRENT_LIST_DIR}/station_config.cpp ${CMAKE_CURRENT_LIST_DIR}/robot_station.cpp
           ${CMAKE_CURRENT_LIST_DIR}/operator_station.cpp ${CMAKE_CURRENT_LIST_DIR}/si1143_skin.cpp
           ${CMAKE_CURRENT_LIST_DIR}/depth_publisher.cpp
-          ${CMAKE_CURRENT_LIST_DIR}/sensor_encoding.cpp
+          ${CMAKE_CURRENT_LIST_DIR}/sensor_encoding.cpp ${CMAKE_CURRENT_LIST_DIR}/soak.cpp
   PUBLIC_DEPS skinaid::arm skinaid::hw skinaid::sim CycloneDDS::ddsc
   PRIVATE_DEPS skinaid_net_idl)
 # JPEG encoding of camera images (sensor_encoding.cpp): libjpeg-turbo's libjpeg API (Debian

@@ -128,6 +128,9 @@ class OperatorLoop {
   std::unique_ptr<TypedReader<JointStateMsg>> joint_states_;  // with a pitch model only
   std::string frame_id_;
   std::uint64_t seq_base_ = 0;
+  //! The robot's feedback names this operator's session: enable may now go out (until then
+  //! every command carries enable released, which announces the session).
+  bool announced_ = false;
   CommandMsg cmd_{};
   TwistStampedMsg tw_{};
   hw::InputSample sample_;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -176,10 +177,18 @@ OperatorLoop::OperatorLoop(const OperatorStationParams& p, const Participant& pa
   if (pitch_ != nullptr)
     joint_states_ = std::make_unique<TypedReader<JointStateMsg>>(participant, topic::kJointStates,
                                                                  Qos::feedback());
-  seq_base_ = static_cast<std::uint64_t>(dds_time());
+  // Sequence numbers count from 1 in each session; the session id tells the robot that a new
+  // operator (a restart, or one whose clock stepped) starts a new window. Random and nonzero,
+  // so that two operator starts practically never share one.
+  seq_base_ = 1;
+  std::random_device rd;
+  std::uint32_t session = 0;
+  while (session == 0) session = static_cast<std::uint32_t>(rd());
+  cmd_.session = session;
   cmd_.command.header.frame_id = frame_id_.data();
-  cmd_.ttl_ns = static_cast<std::uint32_t>(std::llround(p.ttl * 1e9));
-  cmd_.session = static_cast<std::uint32_t>(seq_base_ & 0xffffffffu);
+  // The configuration limits ttl to what uint32 nanoseconds hold; saturate all the same.
+  cmd_.ttl_ns = static_cast<std::uint32_t>(
+      std::min(std::llround(p.ttl * 1e9), static_cast<long long>(UINT32_MAX)));
   tw_.header.frame_id = frame_id_.data();
 }
 
@@ -203,6 +212,7 @@ Status OperatorLoop::tick(double now, double t, std::uint64_t k) noexcept {
     collisions_ = f.collisions;
     assisted_ = f.assisted;
     robot_rest_ = f.at_rest;
+    if (f.session == cmd_.session) announced_ = true;
     task_time_ = f.task_time;
     one_way_ = f.one_way_delay;
     // robot stamp converted to the operator clock with the robot's offset estimate
@@ -269,7 +279,7 @@ Status OperatorLoop::tick(double now, double t, std::uint64_t k) noexcept {
   const dds_time_t send_ns = static_cast<dds_time_t>(std::llround(now * 1e9));
   cmd_.send_time = to_time_msg_ns(send_ns);
   cmd_.command.header.stamp = cmd_.send_time;
-  cmd_.enable = out_.active && !script_end_;
+  cmd_.enable = announced_ && out_.active && !script_end_;
   auto& tw = cmd_.command.twist;
   const bool move = cmd_.enable;
   tw.linear.x = move ? out_.twist[0] : 0.0;

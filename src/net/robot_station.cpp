@@ -5,16 +5,21 @@
 #include <visp3/robot/vpSimulatorViper850.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <mutex>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "depth_publisher.hpp"
 #include "si1143_skin.hpp"
+#include "skinaid/aid/output_stage.hpp"
 #include "skinaid/aid/weight_set.hpp"
 #include "skinaid/arm/aided_robot.hpp"
 #include "skinaid/arm/hardware_skin_source.hpp"
@@ -48,8 +53,10 @@ namespace {
 
 // The one place a received DDS command becomes a gate input (the switch point between the
 // wire type and the validity module).
-TimedCommand to_timed_command(const CommandMsg& m) noexcept {
+TimedCommand to_timed_command(const CommandMsg& m, std::uint64_t source) noexcept {
   TimedCommand c;
+  c.session = m.session;
+  c.source = source;
   c.sequence = m.sequence_number;
   c.send_time = from_time_msg(m.send_time);
   c.ttl = 1e-9 * static_cast<double>(m.ttl_ns);
@@ -69,6 +76,27 @@ Qos command_reader_qos(double max_ttl) {
   q.keep_last(8);
   return q;
 }
+
+// Writer instance handle -> participant instance handle, for the few writers a station sees.
+// A miss asks Cyclone's discovery data (which allocates): once per new writer.
+class ParticipantCache {
+ public:
+  std::uint64_t lookup(const Reader& reader, dds_instance_handle_t publication) noexcept {
+    if (publication == 0) return 0;
+    for (std::size_t i = 0; i < n_; ++i)
+      if (entries_[i].first == publication) return entries_[i].second;
+    const dds_instance_handle_t p = reader.participant_of(publication);
+    if (p == 0) return 0;
+    entries_[next_ % entries_.size()] = {publication, p};
+    ++next_;
+    n_ = std::min(entries_.size(), n_ + 1);
+    return p;
+  }
+
+ private:
+  std::array<std::pair<dds_instance_handle_t, dds_instance_handle_t>, 8> entries_{};
+  std::size_t n_ = 0, next_ = 0;
+};
 
 // Passes the hardware skin's frame to AidedRobot and keeps a copy for the station's feedback,
 // skin readings and log (same sizes: the copies do not allocate).
@@ -391,6 +419,25 @@ struct VpBackend {
   }
 
   hw::HardwareSkin* hw_skin() noexcept { return hardware ? hardware->skin.get() : nullptr; }
+  // The watchdog's stop: zero joint velocity straight to the robot, then STATE_STOP. ViSP
+  // robots throw vpRobotException for a call in the wrong state; nothing may escape here.
+  void emergency_stop() noexcept {
+    try {
+      if (robot->getRobotState() == vpRobot::STATE_VELOCITY_CONTROL)
+        robot->setVelocity(vpRobot::ARTICULAR_FRAME,
+                           vpColVector(static_cast<unsigned>(q.size()), 0.0));
+      robot->setRobotState(vpRobot::STATE_STOP);
+    } catch (...) {
+    }
+  }
+  // Back to velocity control after an emergency stop (the next tick sends through the aid).
+  void resume_velocity_control() noexcept {
+    try {
+      if (robot->getRobotState() != vpRobot::STATE_VELOCITY_CONTROL)
+        robot->setRobotState(vpRobot::STATE_VELOCITY_CONTROL);
+    } catch (...) {
+    }
+  }
   int contact_count() const noexcept { return scene_skin ? scene_skin->contacts().count : 0; }
   int new_contacts() const noexcept { return scene_skin ? scene_skin->contacts().new_events : 0; }
 
@@ -401,7 +448,14 @@ struct VpBackend {
       hardware->emulate(*world, data);
     }
     for (int j = 0; j < 6; ++j) cmd[static_cast<unsigned>(j)] = twist[j];
-    aided->setVelocity(frame, cmd);
+    try {
+      aided->setVelocity(frame, cmd);
+    } catch (...) {  // a vpRobot refusing the call (wrong state, driver error): stop it
+      emergency_stop();
+      resume_velocity_control();
+      read_q();
+      return Status::kIoError;
+    }
     if (sim_arm != nullptr) (void)sim_arm->step(dt);
     read_q();
     return aided->last_status();
@@ -440,7 +494,25 @@ struct RobotStation::Impl {
   // Validity.
   CommandGate gate;
   StopRamp ramp;
-  ClockSync sync;
+  PeerClockSync sync;
+  std::unique_ptr<EnvelopeStage> envelope;
+  ParticipantCache command_peers;
+  // Watchdog: the control loop stamps every tick; the watchdog thread stops the backend when
+  // the stamps stop for watchdog_timeout. backend_mutex serialises backend calls between them.
+  std::atomic<std::int64_t> last_tick_ns{0};
+  std::atomic<bool> watchdog_tripped{false};
+  std::atomic<double> watchdog_stall{0.0};
+  std::timed_mutex backend_mutex;
+  // Injected faults (inject_fault): the request, and what the loop is doing about it.
+  std::atomic<int> fault_request{0};
+  std::atomic<double> fault_seconds{0.0};
+  long overrun_ticks = 0;     // ticks left that take two periods
+  double fault_until = -1.0;  // end of a timed emulator fault [s, station clock]
+  InjectedFault fault_active = InjectedFault::kNone;
+  std::mutex watchdog_mutex;
+  std::condition_variable watchdog_cv;
+  bool watchdog_quit = false;
+  std::thread watchdog_thread;
   // DDS.
   Participant participant;
   TypedReader<CommandMsg> commands;
@@ -480,15 +552,19 @@ struct RobotStation::Impl {
     sync_ws->attach(sync_reply.raw());
     sync_stop.store(false);
     sync_thread = std::thread([this] {
+      ParticipantCache peers;
       while (!sync_stop.load()) {
         if (sync_ws->wait(0.2) != Status::kOk) continue;
         const double r4 = clock.now();
         for (;;) {
           bool taken = false;
-          if (sync_reply.take(taken) != Status::kOk || !taken) break;
+          SampleMeta meta;
+          if (sync_reply.take(taken, &meta) != Status::kOk || !taken) break;
           const TimeSyncMsg& r = sync_reply.sample();
           if (r.id == 0) continue;  // not an answer to a request
-          (void)sync_ring.push({1e-9 * static_cast<double>(r.t0_ns),
+          // Matched to the request and its replier by PeerClockSync in the control thread.
+          (void)sync_ring.push({peers.lookup(sync_reply.raw(), meta.publication), r.id,
+                                1e-9 * static_cast<double>(r.t0_ns),
                                 1e-9 * static_cast<double>(r.t1_ns),
                                 1e-9 * static_cast<double>(r.t2_ns), r4});
         }
@@ -501,7 +577,54 @@ struct RobotStation::Impl {
     sync_ws->wake();
     sync_thread.join();
   }
+  static std::int64_t mono_ns() noexcept {
+    timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+  }
+  // Stop the arm backend from the watchdog thread (the control loop is stalled).
+  void watchdog_stop_backend() noexcept {
+    if (vp) vp->emergency_stop();
+    // arm: simulated integrates only inside the control tick: a stalled loop moves nothing.
+  }
+  void start_watchdog() {
+    last_tick_ns.store(mono_ns());
+    watchdog_quit = false;
+    watchdog_thread = std::thread([this] {
+      const auto timeout_ns = static_cast<std::int64_t>(p.watchdog_timeout * 1e9);
+      const auto poll = std::chrono::nanoseconds(std::max<std::int64_t>(timeout_ns / 4, 100000));
+      std::unique_lock<std::mutex> lk(watchdog_mutex);
+      while (!watchdog_quit) {
+        watchdog_cv.wait_for(lk, poll);
+        if (watchdog_quit) break;
+        const std::int64_t stalled = mono_ns() - last_tick_ns.load();
+        if (stalled < timeout_ns || watchdog_tripped.load()) continue;
+        // The loop may be stuck inside a backend call: wait for the backend a little, then try
+        // again at the next poll (the event says so).
+        if (!backend_mutex.try_lock_for(poll)) {
+          events.printf("robot: watchdog backend busy stalled=%.3f\n",
+                        1e-9 * static_cast<double>(stalled));
+          continue;
+        }
+        watchdog_stop_backend();
+        watchdog_stall.store(1e-9 * static_cast<double>(stalled));
+        watchdog_tripped.store(true);
+        backend_mutex.unlock();
+        events.printf("robot: watchdog stop stalled=%.3f\n", 1e-9 * static_cast<double>(stalled));
+      }
+    });
+  }
+  void stop_watchdog() noexcept {
+    if (!watchdog_thread.joinable()) return;
+    {
+      std::lock_guard<std::mutex> lk(watchdog_mutex);
+      watchdog_quit = true;
+    }
+    watchdog_cv.notify_all();
+    watchdog_thread.join();
+  }
   ~Impl() {
+    stop_watchdog();
     stop_sync_thread();
     if (depth) depth->stop();
     if (kinect) kinect->stop();
@@ -583,6 +706,11 @@ struct RobotStation::Impl {
     simu->reset(q0, p.seed);
     if (p.skin_backend.hardware() || p.arm != "simulated" || kinect)
       vp = std::make_unique<VpBackend>(p, layout, model, rc, *simu, sensors, q0, kinect.get());
+    envelope = std::make_unique<EnvelopeStage>(static_cast<std::size_t>(model.nq()));
+    if (vp)
+      vp->aided->set_output_stage(envelope.get());
+    else
+      simu->set_output_stage(envelope.get());
     if (p.validity.delay_injection.enabled) {
       DelayInjectionParams di = p.validity.delay_injection;
       di.dt = 1.0 / p.control_rate;  // the delay process steps once per control tick
@@ -642,6 +770,69 @@ struct RobotStation::Impl {
     }
   }
 
+  // Apply a requested injected fault (control thread, start of a tick) and end a timed one.
+  void injected_faults(double now, double t_rel) noexcept {
+    HardwareSkinRig* hw = vp ? vp->hardware.get() : nullptr;
+    if (fault_active != InjectedFault::kNone && now >= fault_until) {
+      if (fault_active == InjectedFault::kBoardSilent && hw && hw->emulator)
+        hw->emulator->set_silent(false);
+      if (fault_active == InjectedFault::kSerialGarbage && hw && hw->emulator)
+        hw->emulator->set_garbage(false);
+      if (fault_active == InjectedFault::kSi1143Nak && hw && hw->bench)
+        hw->bench->inject_nack(false);
+      events.printf("robot: inject end fault=%s t=%.3f\n", to_string(fault_active), t_rel);
+      fault_active = InjectedFault::kNone;
+    }
+    const auto f = static_cast<InjectedFault>(fault_request.exchange(0));
+    if (f == InjectedFault::kNone) return;
+    const double secs = fault_seconds.load();
+    bool ok = true;
+    switch (f) {
+      case InjectedFault::kNone:
+        break;
+      case InjectedFault::kLoopStall:
+        events.printf("robot: inject fault=%s seconds=%.3f t=%.3f\n", to_string(f), secs, t_rel);
+        {
+          // The injected fault itself: this tick blocks (the watchdog has to notice).
+          timespec ts{static_cast<time_t>(secs),
+                      static_cast<long>((secs - std::floor(secs)) * 1e9)};
+          while (clock_nanosleep(CLOCK_MONOTONIC, 0, &ts, &ts) == EINTR) {
+          }
+        }
+        return;
+      case InjectedFault::kOverruns:
+        overrun_ticks = std::max(1L, std::lround(secs * p.control_rate));
+        break;
+      case InjectedFault::kBoardSilent:
+      case InjectedFault::kSerialGarbage:
+        ok = hw != nullptr && hw->emulator != nullptr;
+        if (ok && f == InjectedFault::kBoardSilent) hw->emulator->set_silent(true);
+        if (ok && f == InjectedFault::kSerialGarbage) hw->emulator->set_garbage(true);
+        break;
+      case InjectedFault::kSi1143Nak:
+        ok = hw != nullptr && hw->bench != nullptr;
+        if (ok) hw->bench->inject_nack(true);
+        break;
+    }
+    if (!ok) {
+      events.printf("robot: inject fault=%s unsupported t=%.3f\n", to_string(f), t_rel);
+      return;
+    }
+    if (f != InjectedFault::kOverruns) {
+      fault_active = f;
+      fault_until = now + secs;
+    }
+    events.printf("robot: inject fault=%s seconds=%.3f t=%.3f\n", to_string(f), secs, t_rel);
+  }
+  // An injected overrun: the tick busy-waits until two periods after its start.
+  void injected_slow_tick(std::int64_t tick_start_ns) noexcept {
+    if (overrun_ticks <= 0) return;
+    --overrun_ticks;
+    const auto until = tick_start_ns + static_cast<std::int64_t>(2e9 / p.control_rate);
+    while (mono_ns() < until) {
+    }
+  }
+
   double rest_bound() const noexcept {
     return p.validity.max_ttl + ramp.stop_time_bound() + 2.0 / p.control_rate;
   }
@@ -661,6 +852,40 @@ void RobotStation::set_tick_hook(RobotTickHook hook, void* user) noexcept {
   impl_->hook_user = user;
 }
 
+const char* to_string(InjectedFault fault) noexcept {
+  switch (fault) {
+    case InjectedFault::kNone:
+      return "none";
+    case InjectedFault::kLoopStall:
+      return "loop_stall";
+    case InjectedFault::kOverruns:
+      return "overruns";
+    case InjectedFault::kBoardSilent:
+      return "board_silent";
+    case InjectedFault::kSerialGarbage:
+      return "serial_garbage";
+    case InjectedFault::kSi1143Nak:
+      return "si1143_nak";
+  }
+  return "unknown";
+}
+
+bool parse_injected_fault(const std::string& name, InjectedFault& out) noexcept {
+  for (int i = 1; i <= static_cast<int>(InjectedFault::kSi1143Nak); ++i) {
+    const auto f = static_cast<InjectedFault>(i);
+    if (name == to_string(f)) {
+      out = f;
+      return true;
+    }
+  }
+  return false;
+}
+
+void RobotStation::inject_fault(InjectedFault fault, double seconds) noexcept {
+  impl_->fault_seconds.store(std::isfinite(seconds) ? std::max(0.0, seconds) : 0.0);
+  impl_->fault_request.store(static_cast<int>(fault));
+}
+
 RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
   Impl& s = *impl_;
   RobotSummary sum;
@@ -676,6 +901,7 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
                   s.p.control_rate, s.rest_bound());
 
   s.start_sync_thread();
+  s.start_watchdog();
   if (s.depth) {
     s.depth->joints().store(s.q());
     s.depth->start();
@@ -690,6 +916,9 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
   double next_sync = t_start;
   std::uint64_t sync_id = 0;
   bool was_in_force = false, was_moving = false;
+  long consecutive_overruns = 0;
+  std::uint64_t session_peer = 0;  // the participant whose session the gate adopted
+  SyncResult last_sync_reject = SyncResult::kAccepted;
   bool reinit_armed = false, skin_fault_reported = false;
   hw::HardwareSkin::State skin_state = hw::HardwareSkin::State::kRecovering;
   GateReason last_verdict = GateReason::kAccepted;
@@ -731,29 +960,58 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
   };
   for (long k = 0; !stop.load(std::memory_order_relaxed); ++k) {
     const double now = s.clock.now();
+    const std::int64_t tick_ns = Impl::mono_ns();
+    s.last_tick_ns.store(tick_ns, std::memory_order_relaxed);
     if (s.p.duration > 0 && now - t_start >= s.p.duration) break;
+    s.injected_faults(now, now - t_start);
+    // 0. the watchdog stopped the backend while the loop was stalled: a fault (resume needs a
+    // fresh enable press), the ramp and envelope start from rest
+    if (s.watchdog_tripped.exchange(false)) {
+      s.gate.fault();
+      s.ramp.reset();
+      s.envelope->reset();
+      if (s.vp) s.vp->resume_velocity_control();
+      ++sum.watchdog_stops;
+      s.events.printf("robot: fault reason=watchdog stalled=%.3f t=%.3f\n", s.watchdog_stall.load(),
+                      now - t_start);
+    }
     // 1. clock sync
     if (now >= next_sync) {
       TimeSyncMsg req{};
       req.id = ++sync_id;
       req.t0_ns = static_cast<std::int64_t>(std::llround(now * 1e9));
+      s.sync.request_sent(req.id, 1e-9 * static_cast<double>(req.t0_ns));
       (void)s.sync_request.write(req);
       next_sync = now + sync_period;
     }
     SyncSample x;
-    while (s.sync_ring.pop(x)) (void)s.sync.add_robot_initiated(x.r1, x.o2, x.o3, x.r4, now);
-    est = s.sync.estimate(now);
-    // 2. commands through the gate (held first by the delay injector when it is enabled)
+    while (s.sync_ring.pop(x)) {
+      const SyncResult sr = s.sync.add_reply(x.peer, x.id, x.r1, x.o2, x.o3, x.r4, now);
+      if (sr != SyncResult::kAccepted && sr != last_sync_reject)  // one line per run of equals
+        s.events.printf("robot: sync reject reason=%s id=%llu t=%.3f\n", to_string(sr),
+                        static_cast<unsigned long long>(x.id), now - t_start);
+      last_sync_reject = sr;
+    }
+    est = s.sync.estimate(session_peer, now);
+    // 2. commands through the gate (held first by the delay injector when it is enabled); a new
+    // operator session is adopted only at rest
+    s.gate.set_arm_at_rest(!was_moving);
     const auto judge = [&](const TimedCommand& c) {
       const bool had = s.gate.in_force();
-      const GateReason v = s.gate.submit(c, now, est);
+      const GateReason v = s.gate.submit(c, now, s.sync.estimate(c.source, now));
       last_verdict = v;
+      if (v == GateReason::kNewSession) {
+        session_peer = c.source;
+        s.events.printf("robot: session id=%u seq=%llu t=%.3f\n", c.session,
+                        static_cast<unsigned long long>(c.sequence), now - t_start);
+      }
       // Skin re-initialisation (skin.reinit: enable_toggle): after a fault, the operator
-      // releases enable (a disabled command arrives) and presses it again (an enabled command
-      // is accepted): the skin's devices are re-initialised and it recovers (K good samples).
+      // releases enable (a fresh, in-sequence disabled command: verdict kDisabled, so a
+      // replayed or stale sample cannot arm it) and presses it again (an enabled command is
+      // accepted): the skin's devices are re-initialised and it recovers (K good samples).
       if (s.hw_skin() != nullptr && s.p.skin_backend.reinit_on_enable &&
           s.hw_skin()->state() == hw::HardwareSkin::State::kFaulted) {
-        if (!c.enable) {
+        if (v == GateReason::kDisabled) {
           reinit_armed = true;
         } else if (reinit_armed && accepted(v)) {
           reinit_armed = false;
@@ -778,8 +1036,10 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
     if (s.injector) (void)s.injector->advance();
     for (int i = 0; i < 64; ++i) {
       bool taken = false;
-      if (s.commands.take(taken) != Status::kOk || !taken) break;
-      const TimedCommand c = to_timed_command(s.commands.sample());
+      SampleMeta meta;
+      if (s.commands.take(taken, &meta) != Status::kOk || !taken) break;
+      const TimedCommand c = to_timed_command(
+          s.commands.sample(), s.command_peers.lookup(s.commands.raw(), meta.publication));
       if (s.injector)
         (void)s.injector->push(c, now);
       else
@@ -793,9 +1053,9 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
     const std::uint64_t expired_before = s.gate.count(GateReason::kExpired);
     const TimedCommand* c = s.gate.command_at(now);
     double v[6];
+    s.envelope->set_stopping(c == nullptr);
     if (c != nullptr) {
       for (int j = 0; j < 6; ++j) v[j] = c->velocity[static_cast<std::size_t>(j)];
-
       (void)s.ramp.track(v, 6, now);
     } else {
       (void)s.ramp.velocity_at(now, v, 6);
@@ -808,7 +1068,16 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
     }
     was_in_force = c != nullptr;
     for (int j = 0; j < 6; ++j) twist[j] = v[j];
-    if (s.vp) (void)s.vp->step(twist, dt, s.model);
+    // The backend under its mutex; a watchdog stop during this tick (taken under the same
+    // mutex) skips it: the next tick turns the stop into a fault first.
+    std::unique_lock<std::timed_mutex> backend(s.backend_mutex);
+    const bool backend_ok = !s.watchdog_tripped.load();
+    if (s.vp && backend_ok && s.vp->step(twist, dt, s.model) == Status::kIoError) {
+      s.gate.fault();
+      s.ramp.reset();  // the backend was zeroed: stop from rest
+      s.envelope->reset();
+      s.events.printf("robot: fault reason=backend t=%.3f\n", now - t_start);
+    }
     if (s.hw_skin() != nullptr) {
       const hw::HardwareSkin& sk = *s.hw_skin();
       if (sk.state() == hw::HardwareSkin::State::kFaulted && !skin_fault_reported) {
@@ -820,13 +1089,16 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
         ++sum.skin_faults;
         sum.skin_fault = f.status;
         reinit_armed = false;
+        s.gate.fault();  // resuming after the skin recovers needs a fresh enable press
       }
       if (sk.state() == hw::HardwareSkin::State::kRunning &&
           skin_state != hw::HardwareSkin::State::kRunning)
         s.events.printf("robot: skin running t=%.3f\n", now - t_start);
       skin_state = sk.state();
     }
-    if (!s.vp) (void)s.simu->step(twist, Eigen::Vector3d::Zero(), sim::AidMode::kLearned);
+    if (!s.vp && backend_ok)
+      (void)s.simu->step(twist, Eigen::Vector3d::Zero(), sim::AidMode::kLearned);
+    backend.unlock();
     if (s.depth) s.depth->joints().store(s.q());
     if (s.p.trace_commands && c != nullptr && c->sequence != traced_seq) {
       // the limited velocity has reached the (simulated) arm: time it
@@ -881,6 +1153,7 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
       f.one_way_delay = est.one_way;
       f.clock_valid = est.valid;
       f.at_rest = !moving;
+      f.session = s.gate.has_session() ? s.gate.session() : 0u;
       (void)s.feedback.write(f, stamp);
       if (k % skin_every == 0) {
         s.skin_msg.header.stamp = ts;
@@ -896,9 +1169,11 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
       info.moving = moving;
       info.r_max = res.r_max;
       info.feedback = k % fb_every == 0;
+      info.overruns = sum.overruns;
       s.hook(info, s.hook_user);
     }
     ++sum.ticks;
+    s.injected_slow_tick(tick_ns);
     // pace
     next.tv_nsec += static_cast<long>(dt * 1e9);
     while (next.tv_nsec >= 1000000000L) {
@@ -912,13 +1187,23 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
     if (late > dt) {
       ++sum.overruns;
       next = now_ts;  // do not try to catch up with a burst of ticks
+      if (++consecutive_overruns >= s.p.max_overruns) {
+        // A loop that keeps missing its deadline cannot promise the stop bound: stop the arm.
+        s.gate.fault();
+        ++sum.overrun_stops;
+        s.events.printf("robot: fault reason=overruns count=%ld t=%.3f\n", consecutive_overruns,
+                        now - t_start);
+        consecutive_overruns = 0;
+      }
     } else {
+      consecutive_overruns = 0;
       while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR &&
              !stop.load(std::memory_order_relaxed)) {
       }
     }
   }
   s.gate.stop();
+  s.stop_watchdog();
   s.stop_sync_thread();
   if (s.depth) s.depth->stop();
   if (s.kinect) s.kinect->stop();
@@ -939,13 +1224,14 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
   s.events.printf(
       "robot: summary ticks=%ld overruns=%ld accepted=%llu dropped=%llu stale=%llu "
       "duplicate=%llu reordered=%llu non_finite=%llu expired=%llu collisions=%d assisted=%.2f "
-      "r_max=%.3f skin_faults=%d skin_fault=%s\n",
+      "r_max=%.3f skin_faults=%d skin_fault=%s watchdog_stops=%d overrun_stops=%d\n",
       sum.ticks, sum.overruns, static_cast<unsigned long long>(sum.accepted),
       static_cast<unsigned long long>(sum.dropped), static_cast<unsigned long long>(sum.stale),
       static_cast<unsigned long long>(sum.duplicate),
       static_cast<unsigned long long>(sum.reordered),
       static_cast<unsigned long long>(sum.non_finite), static_cast<unsigned long long>(sum.expired),
-      sum.collisions, sum.assisted_time, sum.r_max, sum.skin_faults, to_string(sum.skin_fault));
+      sum.collisions, sum.assisted_time, sum.r_max, sum.skin_faults, to_string(sum.skin_fault),
+      sum.watchdog_stops, sum.overrun_stops);
   return sum;
 }
 

@@ -217,6 +217,10 @@ void Si1143Bench::set_distances(const Eigen::VectorXd& distance_by_signal) noexc
     }
 }
 
+void Si1143Bench::inject_nack(bool on) noexcept {
+  for (auto& e : emulators_) e->inject_nack(on);
+}
+
 // ---- drivers ---------------------------------------------------------------------------------
 
 // One device's view of the bus: every other mux off, its own mux on its channel, then the

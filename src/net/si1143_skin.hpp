@@ -89,6 +89,9 @@ class Si1143Bench {
   //! Distances [m] per proximity signal (NaN / inf: nothing in view). Loop-safe.
   void set_distances(const Eigen::VectorXd& distance_by_signal) noexcept;
   std::size_t size() const noexcept { return emulators_.size(); }
+  //! Every emulated sensor stops (true) or resumes (false) acknowledging its address, as a
+  //! chip that browned out or lost its bus. Loop-safe.
+  void inject_nack(bool on) noexcept;
 
  private:
   SimClock clock_;

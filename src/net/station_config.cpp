@@ -252,9 +252,10 @@ RobotStationParams load_robot_station_params(const std::string& path) {
   r.read_optional(root, "q0", "q0", p.q0);
   const YAML::Node c = root["control"];
   if (c && r.expect_map(c, "control")) {
-    r.reject_unknown_keys(c, "control",
-                          {"rate", "sensor_rate", "feedback_rate", "skin_rate", "log_rate",
-                           "sync_rate", "duration", "seed", "noise", "trace_commands"});
+    r.reject_unknown_keys(
+        c, "control",
+        {"rate", "sensor_rate", "feedback_rate", "skin_rate", "log_rate", "sync_rate", "duration",
+         "seed", "noise", "trace_commands", "max_overruns", "watchdog_timeout"});
     r.read_optional(c, "rate", "control", p.control_rate);
     r.read_optional(c, "sensor_rate", "control", p.sensor_rate);
     r.read_optional(c, "feedback_rate", "control", p.feedback_rate);
@@ -266,6 +267,13 @@ RobotStationParams load_robot_station_params(const std::string& path) {
     if (r.read_optional(c, "seed", "control", seed)) p.seed = static_cast<std::uint64_t>(seed);
     r.read_optional(c, "noise", "control", p.noise);
     r.read_optional(c, "trace_commands", "control", p.trace_commands);
+    r.read_optional(c, "max_overruns", "control", p.max_overruns);
+    r.read_optional(c, "watchdog_timeout", "control", p.watchdog_timeout);
+    if (c["max_overruns"] && p.max_overruns < 1)
+      r.error(
+          c["max_overruns"], "control",
+          "max_overruns must be >= 1 consecutive overrun, got " + std::to_string(p.max_overruns));
+    check_rate(r, c, "watchdog_timeout", p.watchdog_timeout, 1e-3, 10.0);
     check_rate(r, c, "rate", p.control_rate, 10.0, 2000.0);
     check_rate(r, c, "sensor_rate", p.sensor_rate, 1.0, p.control_rate);
     check_rate(r, c, "feedback_rate", p.feedback_rate, 1.0, p.control_rate);
@@ -334,6 +342,11 @@ OperatorStationParams load_operator_station_params(const std::string& path) {
     r.read_optional(c, "frame_id", "command", p.frame_id);
     check_rate(r, c, "rate", p.rate, 1.0, 1000.0);
     check_rate(r, c, "ttl", p.ttl, 1e-3, 10.0);
+    if (c["ttl"] && std::isfinite(p.ttl) && p.ttl > kMaxWireTtl)
+      r.error(c["ttl"], "command",
+              "ttl must be <= " + std::to_string(kMaxWireTtl) +
+                  " s: the command message carries it as uint32 nanoseconds, got " +
+                  std::to_string(p.ttl));
   }
   r.read_optional(root, "status_line", "status_line", p.status_line);
   r.read_optional(root, "duration", "duration", p.duration);

@@ -8,8 +8,10 @@
 #include <cstddef>
 #include <cstdio>
 
+#include "skinaid/aid/output_stage.hpp"
 #include "skinaid/core/clock.hpp"
 #include "skinaid/net/dds.hpp"
+#include "skinaid/net/stop_ramp.hpp"
 
 namespace skinaid::net {
 
@@ -57,7 +59,9 @@ class EventSink {
 //! One robot-initiated clock-sync exchange [s]: r1 robot send, o2/o3 operator receive/reply,
 //! r4 robot receive.
 struct SyncSample {
-  double r1 = 0, o2 = 0, o3 = 0, r4 = 0;
+  std::uint64_t peer = 0;                 // the replying participant (DDS instance handle)
+  std::uint64_t id = 0;                   // the request the reply answers
+  double r1 = 0, o2 = 0, o3 = 0, r4 = 0;  // r1 as echoed by the reply [s]
 };
 
 //! Single-producer single-consumer ring (the sync thread stamps replies on arrival, the
@@ -82,6 +86,23 @@ class SyncRing {
  private:
   std::array<SyncSample, 32> buf_{};
   std::atomic<std::size_t> head_{0}, tail_{0};
+};
+
+// The last stage before the arm: during a stop the velocity actually sent (after the aid and
+// every limiter) never speeds up (StopEnvelope, stop_ramp.hpp).
+class EnvelopeStage final : public aid::OutputStage {
+ public:
+  explicit EnvelopeStage(std::size_t joints) : envelope_(joints) {}
+  Status apply(Eigen::VectorXd& qdot) noexcept override {
+    const auto n = static_cast<std::size_t>(qdot.size());
+    return stopping_ ? envelope_.limit(qdot.data(), n) : envelope_.pass(qdot.data(), n);
+  }
+  void set_stopping(bool stopping) noexcept { stopping_ = stopping; }
+  void reset() noexcept { envelope_.reset(); }
+
+ private:
+  StopEnvelope envelope_;
+  bool stopping_ = false;
 };
 
 }  // namespace skinaid::net

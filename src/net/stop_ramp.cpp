@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <string>
 
 namespace skinaid::net {
 
@@ -131,6 +133,59 @@ Status StopRamp::velocity_at(double now, double* out, std::size_t n) noexcept {
     zero = zero && out[i] == 0.0;
   }
   at_rest_ = zero;
+  return Status::kOk;
+}
+
+StopEnvelope::StopEnvelope(std::size_t axes) : axes_(axes) {
+  if (axes == 0 || axes > kMaxRampAxes) {
+    Diagnostics d;
+    d.add(SourceLoc{}, "stop envelope: axes must be in 1.." + std::to_string(kMaxRampAxes) +
+                           ", got " + std::to_string(axes));
+    d.throw_if_any("invalid stop envelope");
+  }
+}
+
+namespace {
+
+// Euclidean norm of v[0..n), or NaN when an entry is not finite.
+double speed_of(const double* v, std::size_t n) noexcept {
+  double s2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(v[i])) return std::numeric_limits<double>::quiet_NaN();
+    s2 += v[i] * v[i];
+  }
+  return std::sqrt(s2);
+}
+
+}  // namespace
+
+Status StopEnvelope::pass(double* v, std::size_t n) noexcept {
+  if (n != axes_ || v == nullptr) return Status::kSizeMismatch;
+  const double s = speed_of(v, n);
+  if (!std::isfinite(s)) {
+    for (std::size_t i = 0; i < n; ++i) v[i] = 0.0;
+    envelope_ = 0.0;
+    return Status::kNonFinite;
+  }
+  envelope_ = s;
+  return Status::kOk;
+}
+
+Status StopEnvelope::limit(double* v, std::size_t n) noexcept {
+  if (n != axes_ || v == nullptr) return Status::kSizeMismatch;
+  const double s = speed_of(v, n);
+  if (!std::isfinite(s)) {
+    for (std::size_t i = 0; i < n; ++i) v[i] = 0.0;
+    envelope_ = 0.0;
+    return Status::kNonFinite;
+  }
+  if (s > envelope_) {
+    const double k = envelope_ > 0.0 ? envelope_ / s : 0.0;
+    for (std::size_t i = 0; i < n; ++i) v[i] *= k;
+    // Rounding may leave the scaled speed a hair above E: keep E as the bound itself.
+    return Status::kOk;
+  }
+  envelope_ = s;
   return Status::kOk;
 }
 

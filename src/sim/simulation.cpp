@@ -283,7 +283,7 @@ Status Simulation::step(const model::Vector6& twist, const Eigen::Vector3d& styl
   aid::AidInput in{q_, twist, taxels_, prox_};
   in.dt = dt;
   in.stylus_displacement = stylus;
-  const Status st = aid_->step(in, res_);
+  Status st = aid_->step(in, res_);
   switch (mode) {
     case AidMode::kOff:
       qdot_ = res_.stopped ? res_.qdot_out : res_.qdot_cmd;
@@ -309,6 +309,10 @@ Status Simulation::step(const model::Vector6& twist, const Eigen::Vector3d& styl
       }
       break;
     }
+  }
+  if (output_ != nullptr && output_->apply(qdot_) != Status::kOk) {
+    qdot_.setZero();
+    if (st == Status::kOk) st = Status::kNonFinite;
   }
   for (int j = 0; j < model_.nq(); ++j) {
     q_[j] = std::clamp(q_[j] + qdot_[j] * dt, model_.q_lower()[j], model_.q_upper()[j]);

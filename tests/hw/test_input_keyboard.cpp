@@ -172,6 +172,43 @@ TEST(KeyboardInput, SpringReturnDecaysWithTau) {
   EXPECT_NEAR(s.dP.x(), 0.02 * std::exp(-0.5 / 0.25), 1e-12);
 }
 
+// The space bar is a dead-man: enable holds only while space bytes (the press and the
+// terminal's auto-repeats) keep arriving; a second press does not latch it off or on.
+TEST(KeyboardInput, SpaceIsAHeldDeadManNotAToggle) {
+  Pty pty;
+  SimClock clock(1.0);
+  KeyboardConfig cfg;
+  cfg.enable_hold = 0.5;
+  KeyboardInput kb(pty.slave(), cfg, clock);
+  InputSample s;
+  ASSERT_EQ(kb.poll(s), Status::kOk);
+  EXPECT_FALSE(s.enable);
+  pty.type(" ");
+  ASSERT_EQ(poll_until(kb, s, 1, pty.slave()), Status::kOk);
+  EXPECT_TRUE(s.enable);
+  // Auto-repeat every 0.04 s for 2 s: enable stays on throughout.
+  unsigned long keys = 1;
+  for (int k = 0; k < 50; ++k) {
+    ASSERT_EQ(clock.advance(0.04), Status::kOk);
+    pty.type(" ");
+    ASSERT_EQ(poll_until(kb, s, ++keys, pty.slave()), Status::kOk);
+    ASSERT_TRUE(s.enable) << "repeat " << k;
+  }
+  // Released (no more bytes): still on just inside the hold, off after it.
+  ASSERT_EQ(clock.advance(0.49), Status::kOk);
+  ASSERT_EQ(kb.poll(s), Status::kOk);
+  EXPECT_TRUE(s.enable);
+  ASSERT_EQ(clock.advance(0.02), Status::kOk);
+  ASSERT_EQ(kb.poll(s), Status::kOk);
+  EXPECT_FALSE(s.enable);
+  ASSERT_EQ(clock.advance(5.0), Status::kOk);
+  ASSERT_EQ(kb.poll(s), Status::kOk);
+  EXPECT_FALSE(s.enable);  // a toggle would still be on here
+  KeyboardConfig bad;
+  bad.enable_hold = 0.0;
+  EXPECT_THROW(KeyboardInput(pty.slave(), bad, clock), ConfigError);
+}
+
 TEST(KeyboardInput, HangUpIsDeviceLossAndNonTerminalsAreRejected) {
   SimClock clock;
   {

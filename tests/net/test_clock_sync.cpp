@@ -271,5 +271,86 @@ TEST(ClockSync, LoopCallsDoNotAllocate) {
   EXPECT_NEAR(acc / 500.0, 3.0, 0.1);
 }
 
+// The robot's view of robot-initiated exchanges: forged replies (unmatched ids, forged echoes,
+// replays, another participant) can never set the offset the commands of an operator are judged
+// with.
+TEST(PeerClockSync, ForgedRepliesCannotSetTheOffset) {
+  ClockSyncParams p;
+  p.max_round_trip = 1.0;
+  PeerClockSync sync(p);
+  const Clocks op{2.0, 0.0};  // true offset 2 s
+  const std::uint64_t alice = 11, mallory = 99;
+  double t = 10.0;
+  std::uint64_t id = 0;
+  auto honest = [&](double up, double down) {
+    sync.request_sent(++id, t);
+    const double o2 = op.op(t + up), o3 = op.op(t + up + 0.001);
+    const double r4 = t + up + 0.001 + down;
+    const SyncResult r = sync.add_reply(alice, id, t, o2, o3, r4, r4);
+    t = r4 + 0.1;
+    return r;
+  };
+  ASSERT_EQ(honest(0.02, 0.03), SyncResult::kAccepted);
+  ASSERT_EQ(honest(0.02, 0.02), SyncResult::kAccepted);
+  ClockEstimate e = sync.estimate(alice, t);
+  ASSERT_TRUE(e.valid);
+  EXPECT_NEAR(e.offset, 2.0, e.uncertainty + 1e-9);
+  // Three forged replies claiming offset -40 s: to no request, with a forged echo (the old code
+  // trusted the echoed t0), replaying an answered id, from a second participant.
+  const double fake_o = t + 40.0;
+  EXPECT_EQ(sync.add_reply(alice, id + 5, t, fake_o, fake_o, t + 0.01, t + 0.01),
+            SyncResult::kUnmatched);
+  sync.request_sent(++id, t);
+  EXPECT_EQ(sync.add_reply(alice, id, t - 39.0, fake_o, fake_o, t + 0.01, t + 0.01),
+            SyncResult::kUnmatched);
+  EXPECT_EQ(sync.add_reply(alice, id - 1, t - 0.1, fake_o, fake_o, t + 0.01, t + 0.01),
+            SyncResult::kUnmatched);  // already answered
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(sync.add_reply(mallory, id, t, fake_o, fake_o, t + 0.01, t + 0.01),
+              k == 0 ? SyncResult::kAccepted : SyncResult::kUnmatched);
+  }
+  e = sync.estimate(alice, t + 0.02);
+  ASSERT_TRUE(e.valid);
+  EXPECT_NEAR(e.offset, 2.0, e.uncertainty + 1e-9);                  // alice's clock untouched
+  EXPECT_NEAR(sync.estimate(mallory, t + 0.02).offset, -40.0, 0.1);  // only mallory's own
+  EXPECT_FALSE(sync.estimate(12345, t).valid);
+  EXPECT_EQ(sync.count(SyncResult::kUnmatched), 5u);
+  // Round trips that are negative or above max_round_trip are rejected.
+  sync.request_sent(++id, t);
+  EXPECT_EQ(sync.add_reply(alice, id, t, op.op(t), op.op(t), t - 0.5, t),
+            SyncResult::kInconsistent);
+  sync.request_sent(++id, t);
+  EXPECT_EQ(sync.add_reply(alice, id, t, op.op(t + 0.6), op.op(t + 0.6), t + 1.2, t + 1.2),
+            SyncResult::kTooSlow);
+  EXPECT_EQ(sync.add_reply(0, id, t, 0.0, 0.0, t, t), SyncResult::kUnknownPeer);
+}
+
+TEST(PeerClockSync, OnlyTheLastRequestsAreOutstandingAndPeersAreBounded) {
+  ClockSyncParams p;
+  PeerClockSync sync(p);
+  for (std::uint64_t id = 1; id <= PeerClockSync::kMaxOutstanding + 1; ++id)
+    sync.request_sent(id, static_cast<double>(id));
+  // Request 1 was overwritten by request kMaxOutstanding + 1.
+  EXPECT_EQ(sync.add_reply(1, 1, 1.0, 1.0, 1.0, 1.01, 1.01), SyncResult::kUnmatched);
+  const auto last = static_cast<double>(PeerClockSync::kMaxOutstanding + 1);
+  // More peers than slots: the least recently heard one gives its slot up.
+  for (std::uint64_t peer = 1; peer <= PeerClockSync::kMaxPeers + 1; ++peer) {
+    const double r4 = last + 0.01 * static_cast<double>(peer);
+    EXPECT_EQ(sync.add_reply(peer, PeerClockSync::kMaxOutstanding + 1, last, last, last, r4, r4),
+              SyncResult::kAccepted);
+  }
+  EXPECT_EQ(sync.peer(1), nullptr);
+  EXPECT_NE(sync.peer(PeerClockSync::kMaxPeers + 1), nullptr);
+  testing::AllocCounter counter;
+  for (std::uint64_t id = 100; id < 400; ++id) {
+    sync.request_sent(id, static_cast<double>(id));
+    (void)sync.add_reply(2 + id % 3, id, static_cast<double>(id), static_cast<double>(id) + 1.0,
+                         static_cast<double>(id) + 1.0, static_cast<double>(id) + 0.01,
+                         static_cast<double>(id) + 0.01);
+    (void)sync.estimate(2, static_cast<double>(id));
+  }
+  EXPECT_EQ(counter.count(), 0u);
+}
+
 }  // namespace
 }  // namespace skinaid::net

@@ -50,8 +50,17 @@ ClockEstimate clock_of(double offset, double u) {
 
 const ClockEstimate kSame = ClockEstimate::same_clock();
 
+// Open an operator session (id 0) on a new gate: a fresh announcement with enable released and
+// sequence 0, sent at `send` (operator clock) and received at `now` (robot clock).
+void announce(CommandGate& gate, double send, double now, const ClockEstimate& clock = kSame) {
+  TimedCommand c = twist(0, send, 0.5, 0.0, 0.0, false);
+  ASSERT_EQ(gate.submit(c, now, clock), GateReason::kNewSession);
+  ASSERT_TRUE(gate.has_session());
+}
+
 TEST(CommandGate, FreshCommandRunsUntilTtlThenExpires) {
   CommandGate gate(defaults());
+  announce(gate, 10.0, 10.05, kSame);
   EXPECT_EQ(gate.command_at(0.0), nullptr);  // nothing before the first command
   EXPECT_TRUE(gate.latched());
   ASSERT_EQ(gate.submit(twist(1, 10.0, 0.2, 0.1), 10.05, kSame), GateReason::kAccepted);
@@ -72,6 +81,7 @@ TEST(CommandGate, FreshCommandRunsUntilTtlThenExpires) {
 
 TEST(CommandGate, ExpiryUsesOffsetAndSubtractsUncertainty) {
   CommandGate gate(defaults());
+  announce(gate, 7.0, 10.1, clock_of(3.0, 0.02));
   // operator clock 3 s behind the robot: sent at 7.0 operator = 10.0 robot, u = 0.02 s
   ASSERT_EQ(gate.submit(twist(1, 7.0, 0.2, 0.1), 10.1, clock_of(3.0, 0.02)), GateReason::kAccepted);
   EXPECT_NEAR(gate.expiry(), 10.18, 1e-12);
@@ -84,6 +94,7 @@ TEST(CommandGate, ExpiryUsesOffsetAndSubtractsUncertainty) {
 
 TEST(CommandGate, StaleCommandsNeverRunAndStop) {
   CommandGate gate(defaults());
+  announce(gate, 0.0, 0.1, kSame);
   ASSERT_EQ(gate.submit(twist(1, 0.0, 0.3, 0.1), 0.1, kSame), GateReason::kAccepted);
   // Old send time: arrived 0.5 s after sending with ttl 0.3.
   EXPECT_EQ(gate.submit(twist(2, 0.1, 0.3, 0.2), 0.6, kSame), GateReason::kStale);
@@ -96,6 +107,7 @@ TEST(CommandGate, StaleCommandsNeverRunAndStop) {
 
 TEST(CommandGate, DuplicatesAndReorderedAreDroppedAndCounted) {
   CommandGate gate(defaults());
+  announce(gate, 0.0, 0.01, kSame);
   EXPECT_EQ(gate.submit(twist(5, 0.0, 0.5, 0.1), 0.01, kSame), GateReason::kAccepted);
   EXPECT_EQ(gate.submit(twist(5, 0.0, 0.5, 0.9), 0.02, kSame), GateReason::kDuplicate);
   EXPECT_EQ(gate.submit(twist(4, 0.0, 0.5, 0.9), 0.03, kSame), GateReason::kReordered);
@@ -117,6 +129,7 @@ TEST(CommandGate, DuplicatesAndReorderedAreDroppedAndCounted) {
 TEST(CommandGate, NonFiniteStopsAndLatches) {
   for (int field = 0; field < 4; ++field) {
     CommandGate gate(defaults());
+    announce(gate, 0.0, 0.01, kSame);
     ASSERT_EQ(gate.submit(twist(1, 0.0, 0.5, 0.1), 0.01, kSame), GateReason::kAccepted);
     TimedCommand bad = twist(2, 0.02, 0.5, 0.1);
     if (field == 0) bad.velocity[2] = NAN;
@@ -127,17 +140,24 @@ TEST(CommandGate, NonFiniteStopsAndLatches) {
     EXPECT_EQ(gate.command_at(0.03), nullptr);
     EXPECT_TRUE(gate.latched());
     EXPECT_EQ(gate.stop_reason(), GateReason::kNonFinite);
-    // Replaying the earlier good command does not restart the arm.
-    EXPECT_EQ(gate.submit(twist(1, 0.0, 0.5, 0.1), 0.04, kSame), GateReason::kReordered);
+    // Replaying the earlier good command does not restart the arm (the NaN sample did not
+    // advance the window: the replay is a duplicate of its last sequence).
+    EXPECT_EQ(gate.submit(twist(1, 0.0, 0.5, 0.1), 0.04, kSame), GateReason::kDuplicate);
     EXPECT_EQ(gate.command_at(0.04), nullptr);
-    // A fresh enabled command with a higher sequence does.
-    EXPECT_EQ(gate.submit(twist(3, 0.04, 0.5, 0.1), 0.05, kSame), GateReason::kAccepted);
+    // Nor does a fresh enabled command with a higher sequence: after a fault the operator
+    // releases enable and presses it again.
+    EXPECT_EQ(gate.submit(twist(3, 0.04, 0.5, 0.1), 0.05, kSame), GateReason::kNeedsRelease);
+    EXPECT_EQ(gate.command_at(0.05), nullptr);
+    EXPECT_EQ(gate.submit(twist(4, 0.05, 0.5, 0.1, 0.0, false), 0.05, kSame),
+              GateReason::kDisabled);
+    EXPECT_EQ(gate.submit(twist(5, 0.05, 0.5, 0.1), 0.05, kSame), GateReason::kAccepted);
     EXPECT_NE(gate.command_at(0.05), nullptr);
   }
 }
 
 TEST(CommandGate, NonFiniteStopsEvenWithAnOldSequence) {
   CommandGate gate(defaults());
+  announce(gate, 0.0, 0.01, kSame);
   ASSERT_EQ(gate.submit(twist(9, 0.0, 0.5, 0.1), 0.01, kSame), GateReason::kAccepted);
   TimedCommand bad = twist(3, 0.0, 0.5, NAN);
   EXPECT_EQ(gate.submit(bad, 0.02, kSame), GateReason::kNonFinite);
@@ -147,6 +167,7 @@ TEST(CommandGate, NonFiniteStopsEvenWithAnOldSequence) {
 
 TEST(CommandGate, DisabledStopsUntilFreshEnabledCommand) {
   CommandGate gate(defaults());
+  announce(gate, 0.0, 0.01, kSame);
   ASSERT_EQ(gate.submit(twist(1, 0.0, 0.5, 0.1), 0.01, kSame), GateReason::kAccepted);
   EXPECT_EQ(gate.submit(twist(2, 0.02, 0.5, 0.1, 0.0, false), 0.03, kSame), GateReason::kDisabled);
   EXPECT_EQ(gate.command_at(0.03), nullptr);
@@ -164,10 +185,15 @@ TEST(CommandGate, TtlBoundsAndClockAndShapeChecks) {
   CommandValidityParams p = defaults();
   p.max_ttl = 0.5;
   CommandGate gate(p);
+  announce(gate, 0.0, 0.0, kSame);
   std::uint64_t seq = 1;
   EXPECT_EQ(gate.submit(twist(seq++, 0.0, 0.0, 0.1), 0.0, kSame), GateReason::kTtlInvalid);
   EXPECT_EQ(gate.submit(twist(seq++, 0.0, -0.1, 0.1), 0.0, kSame), GateReason::kTtlInvalid);
   EXPECT_EQ(gate.submit(twist(seq++, 0.0, 0.51, 0.1), 0.0, kSame), GateReason::kTtlInvalid);
+  EXPECT_EQ(gate.last_sequence(), 0u);  // rejected samples never advance the window
+  EXPECT_EQ(gate.submit(twist(seq++, 0.0, 0.5, 0.1), 0.0, kSame), GateReason::kNeedsRelease);
+  EXPECT_EQ(gate.submit(twist(seq++, 0.0, 0.5, 0.1, 0.0, false), 0.0, kSame),
+            GateReason::kDisabled);
   EXPECT_EQ(gate.submit(twist(seq++, 0.0, 0.5, 0.1), 0.0, kSame), GateReason::kAccepted);
   // No clock estimate (required by default): stop.
   EXPECT_EQ(gate.submit(twist(seq++, 0.0, 0.5, 0.1), 0.0, ClockEstimate{}),
@@ -177,6 +203,8 @@ TEST(CommandGate, TtlBoundsAndClockAndShapeChecks) {
             GateReason::kNoClockSync);
   // Sent 0.2 s "after now" (future tolerance 0.05 s): the clock estimate is wrong.
   EXPECT_EQ(gate.submit(twist(seq++, 1.2, 0.5, 0.1), 1.0, kSame), GateReason::kFromFuture);
+  EXPECT_EQ(gate.submit(twist(seq++, 1.04, 0.5, 0.1, 0.0, false), 1.0, kSame),
+            GateReason::kDisabled);
   EXPECT_EQ(gate.submit(twist(seq++, 1.04, 0.5, 0.1), 1.0, kSame), GateReason::kAccepted);
   // Wrong shape: ignored entirely (the command in force stays, the sequence is not consumed).
   TimedCommand joint = twist(100, 1.0, 0.5, 0.1);
@@ -190,6 +218,7 @@ TEST(CommandGate, TtlBoundsAndClockAndShapeChecks) {
 
   p.require_clock_sync = false;
   CommandGate lax(p);
+  announce(lax, 0.0, 0.1, kSame);
   EXPECT_EQ(lax.submit(twist(1, 0.0, 0.5, 0.1), 0.1, ClockEstimate{}), GateReason::kAccepted);
 }
 
@@ -198,6 +227,7 @@ TEST(CommandGate, TravelBoundClampsKeepingDirection) {
   p.max_linear_travel = 0.05;
   p.max_angular_travel = 0.1;
   CommandGate gate(p);
+  announce(gate, 0.0, 0.005, kSame);
   TimedCommand c = twist(1, 0.0, 0.2, 0.6, 0.2);
   c.velocity[2] = 0.8;  // |v_lin| = 1 m/s, |w| = 0.2 rad/s, ttl 0.2 s -> 0.2 m and 0.04 rad
   ASSERT_EQ(gate.submit(c, 0.01, kSame), GateReason::kAcceptedClamped);
@@ -216,6 +246,7 @@ TEST(CommandGate, TravelBoundClampsKeepingDirection) {
 
   p.travel_policy = TravelPolicy::kReject;
   CommandGate strict(p);
+  announce(strict, 0.0, 0.01, kSame);
   ASSERT_EQ(strict.submit(twist(1, 0.0, 0.1, 0.1), 0.01, kSame), GateReason::kAccepted);
   EXPECT_EQ(strict.submit(twist(2, 0.0, 0.2, 1.0), 0.01, kSame), GateReason::kTravelExceeded);
   EXPECT_EQ(strict.command_at(0.02), nullptr);
@@ -228,6 +259,12 @@ TEST(CommandGate, JointSpaceTravelBound) {
   p.max_joint_travel = 0.1;
   CommandGate gate(p);
   TimedCommand c;
+  c.sequence = 0;
+  c.send_time = 0.0;
+  c.ttl = 0.5;
+  c.space = CommandSpace::kJoint;
+  c.axes = 5;
+  ASSERT_EQ(gate.submit(c, 0.005, kSame), GateReason::kNewSession);
   c.sequence = 1;
   c.send_time = 0.0;
   c.ttl = 0.5;
@@ -254,6 +291,7 @@ TEST(CommandGate, PropertyNeverExecutesStaleOrOldCommands) {
     p.max_angular_travel = 0.2;
     CommandGate gate(p);
     const double theta = std::uniform_real_distribution<double>(-5.0, 5.0)(rng);  // true offset
+    announce(gate, -theta, 0.0, clock_of(theta, 0.0));
     std::uniform_real_distribution<double> err(-1.0, 1.0), u01(0.0, 1.0), vel(-1.0, 1.0);
     std::exponential_distribution<double> extra(1.0 / 0.15);
     struct InFlight {
@@ -261,7 +299,7 @@ TEST(CommandGate, PropertyNeverExecutesStaleOrOldCommands) {
       double arrival;
     };
     std::vector<InFlight> flight;
-    std::uint64_t seq = 0, submitted = 0, last_exec = 0;
+    std::uint64_t seq = 0, submitted = 1, last_exec = 0;  // 1: the announcement
     const double dt = 0.02;
     for (int k = 0; k < 3000; ++k) {
       const double now = k * dt;  // robot clock (true time)
@@ -315,6 +353,7 @@ TEST(CommandGate, PropertyNeverExecutesStaleOrOldCommands) {
 // within the bound, at rest until a fresh enabled command.
 TEST(CommandGate, SilenceRampsToRestWithinBoundAndStaysThere) {
   CommandGate gate(defaults());
+  announce(gate, 0.0, 0.0, kSame);
   StopRampParams rp;
   rp.deceleration = {0.5};  // [m/s^2] linear, [rad/s^2] angular
   rp.max_velocity = {0.25};
@@ -352,14 +391,22 @@ TEST(CommandGate, SilenceRampsToRestWithinBoundAndStaysThere) {
   EXPECT_GT(max_decel, 0.4);  // it did decelerate (at the limit on the slowest axis)
   EXPECT_NEAR(t_expiry, 0.99 + 0.1, 1e-9);
   EXPECT_GE(gate.count(GateReason::kStale), 10u);
-  EXPECT_GE(gate.count(GateReason::kReordered), 10u);
-  // A fresh enabled command moves the arm again.
-  ASSERT_EQ(gate.submit(twist(++seq, 4.01, 0.1, 0.1), 4.02, kSame), GateReason::kAccepted);
+  // Stale samples do not advance the window, so the "reordered" ones (seq - 5, sent now) are
+  // new once the stale ones pass the last accepted sequence: refused for want of a release.
+  EXPECT_GE(gate.count(GateReason::kReordered) + gate.count(GateReason::kNeedsRelease), 10u);
+  // Silence and stale commands were faults: a fresh enabled command alone does not move the arm,
+  // the operator must release enable and press it again.
+  ASSERT_EQ(gate.submit(twist(++seq, 4.01, 0.1, 0.1), 4.02, kSame), GateReason::kNeedsRelease);
+  EXPECT_EQ(gate.command_at(4.02), nullptr);
+  ASSERT_EQ(gate.submit(twist(++seq, 4.02, 0.1, 0.1, 0.0, false), 4.02, kSame),
+            GateReason::kDisabled);
+  ASSERT_EQ(gate.submit(twist(++seq, 4.02, 0.1, 0.1), 4.02, kSame), GateReason::kAccepted);
   EXPECT_NE(gate.command_at(4.03), nullptr);
 }
 
 TEST(CommandGate, EnableReleasedRampsToRest) {
   CommandGate gate(defaults());
+  announce(gate, 0.0, 0.0, kSame);
   StopRampParams rp;
   rp.deceleration = {1.0};
   StopRamp ramp(rp, 6);
@@ -424,6 +471,7 @@ TEST(CommandDelayInjector, DelayedPastTtlIsStaleAtTheGate) {
   p.delay.sd = 0.0;
   CommandDelayInjector inj(p);
   CommandGate gate(defaults());
+  announce(gate, 0.0, 0.0);
   for (int k = 0; k < 100; ++k) {
     const double now = k * 0.02;
     inj.advance();
@@ -471,6 +519,7 @@ TEST(CommandDelayInjector, BadInputAndFullBuffer) {
 
 TEST(CommandGate, LoopCallsDoNotAllocate) {
   CommandGate gate(defaults());
+  announce(gate, 0.0, 0.0);
   DelayInjectionParams dp;
   CommandDelayInjector inj(dp);
   std::mt19937_64 rng(3);
@@ -482,6 +531,8 @@ TEST(CommandGate, LoopCallsDoNotAllocate) {
     inj.advance();
     TimedCommand c = twist(static_cast<std::uint64_t>(k + 1), now, 0.5, u(rng));
     if (k % 97 == 0) c.velocity[0] = NAN;
+    // The releases after the fault: at once, and after its delayed copy (which stops again).
+    if (k % 97 == 1 || k % 97 == 25) c.enable = false;
     inj.push(c, now);
     TimedCommand out;
     while (inj.pop(now, out)) gate.submit(out, now, kSame);
@@ -490,6 +541,146 @@ TEST(CommandGate, LoopCallsDoNotAllocate) {
   }
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_GT(executed, 500u);
+}
+
+// Every accepted velocity is within stop_ramp.max_velocity (direction kept), so that the stop
+// ramp's printed bound holds: a 20 ms command at 2.5 m/s stops within stop_time_bound().
+TEST(CommandGate, SpeedLimitMakesTheStopBoundTrue) {
+  CommandValidityParams p = defaults();
+  p.max_linear_travel = 0.05;  // 2.5 m/s x 0.02 s = 0.05 m: within the travel bound
+  p.stop_ramp.deceleration = {1.0};
+  p.stop_ramp.max_velocity = {1.0};
+  CommandGate gate(p);
+  announce(gate, 0.0, 0.0);
+  TimedCommand c = twist(1, 0.0, 0.02, 2.5, 0.5);
+  c.velocity[1] = -1.25;
+  ASSERT_EQ(gate.submit(c, 0.001, kSame), GateReason::kAcceptedClamped);
+  const TimedCommand* in = gate.command_at(0.002);
+  ASSERT_NE(in, nullptr);
+  for (int i = 0; i < 6; ++i) EXPECT_LE(std::fabs(in->velocity[i]), 1.0 + 1e-12) << i;
+  EXPECT_NEAR(in->velocity[0], 1.0, 1e-12);
+  EXPECT_NEAR(in->velocity[1] / in->velocity[0], -0.5, 1e-12);  // direction kept
+  EXPECT_NEAR(in->velocity[5] / in->velocity[0], 0.2, 1e-12);
+  StopRamp ramp(p.stop_ramp, 6);
+  ASSERT_EQ(ramp.track(in->velocity.data(), 6, 0.002), Status::kOk);
+  EXPECT_LE(ramp.stop_time(), ramp.stop_time_bound() + 1e-12);
+  double v[6];
+  ASSERT_EQ(ramp.velocity_at(0.02, v, 6), Status::kOk);
+  ASSERT_EQ(ramp.velocity_at(0.02 + ramp.stop_time_bound(), v, 6), Status::kOk);
+  for (double x : v) EXPECT_EQ(x, 0.0);
+  // Per-axis limits (one per command axis) apply axis by axis.
+  p.stop_ramp.max_velocity = {0.5, 0.5, 0.5, 2.0, 2.0, 0.1};
+  CommandGate axis(p);
+  announce(axis, 0.0, 0.0);
+  ASSERT_EQ(axis.submit(twist(1, 0.0, 0.02, 0.25, 0.4), 0.001, kSame),
+            GateReason::kAcceptedClamped);
+  EXPECT_NEAR(axis.command_at(0.002)->velocity[5], 0.1, 1e-12);
+  EXPECT_NEAR(axis.command_at(0.002)->velocity[0], 0.25 * 0.25, 1e-12);
+}
+
+// One forged sample with the largest sequence cannot lock the operator out, and neither can a
+// NaN sample carrying a huge sequence: neither advances the sequence window.
+TEST(CommandGate, HugeSequenceCannotLockTheOperatorOut) {
+  CommandGate gate(defaults());
+  announce(gate, 0.0, 0.0);
+  ASSERT_EQ(gate.submit(twist(1, 0.0, 0.5, 0.1), 0.01, kSame), GateReason::kAccepted);
+  EXPECT_EQ(gate.submit(twist(UINT64_MAX, 0.01, 0.5, 0.9), 0.02, kSame), GateReason::kSequenceJump);
+  EXPECT_EQ(gate.last_sequence(), 1u);
+  EXPECT_DOUBLE_EQ(gate.command_at(0.02)->velocity[0], 0.1);  // untouched
+  EXPECT_EQ(gate.submit(twist(2, 0.02, 0.5, 0.2), 0.03, kSame), GateReason::kAccepted);
+  TimedCommand bad = twist(UINT64_MAX - 1, 0.03, 0.5, NAN);
+  EXPECT_EQ(gate.submit(bad, 0.04, kSame), GateReason::kNonFinite);  // stops...
+  EXPECT_EQ(gate.last_sequence(), 2u);                               // ...but keeps the window
+  EXPECT_EQ(gate.submit(twist(3, 0.04, 0.5, 0.2, 0.0, false), 0.05, kSame), GateReason::kDisabled);
+  EXPECT_EQ(gate.submit(twist(4, 0.05, 0.5, 0.2), 0.06, kSame), GateReason::kAccepted);
+  // The jump bound grows with the time since the last sequence (max_sequence_rate): after 10 s
+  // of loss a legitimate operator at 500 Hz is 5000 samples ahead and still accepted.
+  EXPECT_EQ(gate.submit(twist(5000, 10.0, 0.5, 0.2), 10.01, kSame), GateReason::kAccepted);
+  EXPECT_EQ(gate.submit(twist(5000 + 1100, 10.01, 0.5, 0.2), 10.02, kSame),
+            GateReason::kSequenceJump);
+}
+
+// A new operator session (a restarted operator, or one whose clock stepped back) resets the
+// sequence window, but only when announced with enable released, fresh, and at rest.
+TEST(CommandGate, NewSessionResetsTheWindowOnlyAtRestWithEnableReleased) {
+  CommandGate gate(defaults());
+  // Before any session: an enabled command is not a session announcement.
+  EXPECT_EQ(gate.submit(twist(1, 0.0, 0.5, 0.1), 0.01, kSame), GateReason::kWrongSession);
+  EXPECT_FALSE(gate.has_session());
+  announce(gate, 0.0, 0.01);
+  ASSERT_EQ(gate.submit(twist(100, 0.01, 0.5, 0.1), 0.02, kSame), GateReason::kAccepted);
+  TimedCommand other = twist(1, 0.02, 0.5, 0.3, 0.0, false);
+  other.session = 7;
+  // While a command is in force: dropped, the command in force untouched.
+  EXPECT_EQ(gate.submit(other, 0.03, kSame), GateReason::kWrongSession);
+  EXPECT_DOUBLE_EQ(gate.command_at(0.03)->velocity[0], 0.1);
+  // Released by the first operator, but the arm still moving: dropped.
+  ASSERT_EQ(gate.submit(twist(101, 0.03, 0.5, 0.1, 0.0, false), 0.04, kSame),
+            GateReason::kDisabled);
+  gate.set_arm_at_rest(false);
+  other.sequence = 2;
+  EXPECT_EQ(gate.submit(other, 0.05, kSame), GateReason::kWrongSession);
+  gate.set_arm_at_rest(true);
+  // A stale announcement (a replay) is dropped without effect.
+  TimedCommand stale = other;
+  stale.sequence = 3;
+  stale.send_time = -1.0;
+  EXPECT_EQ(gate.submit(stale, 0.06, kSame), GateReason::kWrongSession);
+  EXPECT_EQ(gate.session(), 0u);
+  // Enabled samples of the new session before its announcement: dropped.
+  TimedCommand early = twist(4, 0.06, 0.5, 0.3);
+  early.session = 7;
+  EXPECT_EQ(gate.submit(early, 0.07, kSame), GateReason::kWrongSession);
+  // The announcement at rest: the window restarts at its (low) sequence.
+  other.sequence = 5;
+  other.send_time = 0.07;
+  EXPECT_EQ(gate.submit(other, 0.08, kSame), GateReason::kNewSession);
+  EXPECT_EQ(gate.session(), 7u);
+  EXPECT_EQ(gate.last_sequence(), 5u);
+  TimedCommand go = twist(6, 0.08, 0.5, 0.3);
+  go.session = 7;
+  EXPECT_EQ(gate.submit(go, 0.09, kSame), GateReason::kAccepted);
+  // The old session's samples are now the wrong session.
+  EXPECT_EQ(gate.submit(twist(102, 0.09, 0.5, 0.1), 0.1, kSame), GateReason::kWrongSession);
+  EXPECT_DOUBLE_EQ(gate.command_at(0.1)->velocity[0], 0.3);
+}
+
+// After any fault the arm resumes only after enable was released and pressed again.
+TEST(CommandGate, ResumeAfterAFaultNeedsAFreshEnablePress) {
+  CommandGate gate(defaults());
+  EXPECT_TRUE(gate.needs_release());
+  announce(gate, 0.0, 0.0);
+  EXPECT_FALSE(gate.needs_release());
+  ASSERT_EQ(gate.submit(twist(1, 0.0, 0.5, 0.1), 0.01, kSame), GateReason::kAccepted);
+  gate.fault();  // e.g. the skin faulted or the watchdog stopped the arm
+  EXPECT_EQ(gate.command_at(0.02), nullptr);
+  EXPECT_EQ(gate.stop_reason(), GateReason::kFault);
+  EXPECT_EQ(gate.count(GateReason::kFault), 1u);
+  EXPECT_EQ(gate.submit(twist(2, 0.02, 0.5, 0.1), 0.03, kSame), GateReason::kNeedsRelease);
+  // A replayed or stale release does not count.
+  EXPECT_EQ(gate.submit(twist(1, 0.0, 0.5, 0.1, 0.0, false), 0.04, kSame), GateReason::kReordered);
+  EXPECT_EQ(gate.submit(twist(3, -1.0, 0.5, 0.1, 0.0, false), 0.04, kSame), GateReason::kStale);
+  EXPECT_EQ(gate.submit(twist(4, 0.04, 0.5, 0.1), 0.05, kSame), GateReason::kNeedsRelease);
+  EXPECT_EQ(gate.submit(twist(5, 0.05, 0.5, 0.1, 0.0, false), 0.06, kSame), GateReason::kDisabled);
+  EXPECT_EQ(gate.submit(twist(6, 0.06, 0.5, 0.1), 0.07, kSame), GateReason::kAccepted);
+  // Silence (expiry) is a fault too.
+  EXPECT_EQ(gate.command_at(1.0), nullptr);
+  EXPECT_EQ(gate.submit(twist(7, 1.0, 0.5, 0.1), 1.01, kSame), GateReason::kNeedsRelease);
+  // A plain release (kDisabled) is not: press again and go.
+  EXPECT_EQ(gate.submit(twist(8, 1.01, 0.5, 0.1, 0.0, false), 1.02, kSame), GateReason::kDisabled);
+  EXPECT_EQ(gate.submit(twist(9, 1.02, 0.5, 0.1), 1.03, kSame), GateReason::kAccepted);
+  EXPECT_EQ(gate.submit(twist(10, 1.03, 0.5, 0.1, 0.0, false), 1.04, kSame), GateReason::kDisabled);
+  EXPECT_EQ(gate.submit(twist(11, 1.04, 0.5, 0.1), 1.05, kSame), GateReason::kAccepted);
+}
+
+TEST(CommandValidityParams, TtlLimitedToTheWireField) {
+  CommandValidityParams p;
+  p.max_ttl = 4.3;  // as uint32 ns it would wrap to about 5 ms
+  const Diagnostics d = p.validate();
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NE(d.to_string().find("uint32"), std::string::npos) << d.to_string();
+  p.max_ttl = kMaxWireTtl;
+  EXPECT_TRUE(p.validate().empty());
 }
 
 TEST(CommandValidityParams, ValidateListsEveryProblem) {

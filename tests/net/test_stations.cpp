@@ -8,6 +8,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -18,6 +19,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -495,14 +498,26 @@ TEST(Stations, StoppedOrKilledOperatorBringsTheArmToRestAndItStaysThere) {
   (void)robot.wait_for("robot: moving", 1.5);  // stays at rest without fresh commands
   EXPECT_EQ(robot.count_after(mark, "robot: moving"), 0) << robot.all();
 
-  // SIGCONT: fresh enabled commands (new send times, higher sequence) move it again.
+  // SIGCONT: the silence was a fault, so fresh enabled commands alone do not move it again
+  // (the scripted operator keeps enable pressed): the operator must release and press again.
   op.signal(SIGCONT);
+  ASSERT_NE(robot.wait_for("robot: drop reason=needs_release", 10), "") << robot.all();
+  (void)robot.wait_for("robot: moving", 1.0);
+  EXPECT_EQ(robot.count_after(mark, "robot: moving"), 0) << robot.all();
+  op.signal(SIGKILL);
+  (void)op.wait_exit(10);
+
+  // A new operator (a new session, announced with enable released at rest) drives it again.
+  const std::size_t mark1 = robot.lines_read();
+  Child op2(operator_args(152, olog), tmp_path("stop_op2.err"));
+  ASSERT_NE(robot.wait_for("robot: session", 30), "") << robot.all();
   ASSERT_NE(robot.wait_for("robot: accepted", 10), "") << robot.all();
   ASSERT_NE(robot.wait_for("robot: moving", 10), "") << robot.all();
+  EXPECT_GE(robot.count_after(mark1, "robot: session"), 1) << robot.all();
 
   // SIGKILL: same bound, and it stays at rest.
   t0 = Steady::now();
-  op.signal(SIGKILL);
+  op2.signal(SIGKILL);
   ASSERT_NE(robot.wait_for("robot: rest", 5), "") << robot.all();
   EXPECT_LT(since(t0), bound + 0.5);
   const std::size_t mark2 = robot.lines_read();
@@ -529,23 +544,43 @@ class FakeOperator {
     ws_.attach(req_.raw());
   }
   // Serve clock sync for up to `timeout` [s] (returns early when a request was answered).
-  int serve(double timeout) {
+  // forged_offset [s] (an attacker's reply) shifts the receive / reply stamps; forge_echo also
+  // replaces the echoed request time.
+  int serve(double timeout, double forged_offset = 0.0, bool forge_echo = false) {
     (void)ws_.wait(timeout);
     int n = 0;
     for (;;) {
       bool taken = false;
       if (req_.take(taken) != Status::kOk || !taken) break;
       TimeSyncMsg r = req_.sample();
-      r.t1_ns = r.t2_ns = dds_time();
+      r.t1_ns = r.t2_ns = dds_time() + static_cast<std::int64_t>(forged_offset * 1e9);
+      if (forge_echo) r.t0_ns -= static_cast<std::int64_t>(forged_offset * 1e9);
       (void)rep_.write(r);
       ++n;
     }
     return n;
   }
   bool matched() const { return cmd_.matched_readers() > 0; }
+  std::uint32_t session = 0x5e55;  // the session id its commands carry
+  // Announce the session (fresh commands with enable released, serving clock sync) until the
+  // robot's feedback names it; false after `timeout` [s].
+  bool announce(std::uint64_t& seq, double timeout) {
+    const auto t0 = Steady::now();
+    while (since(t0) < timeout) {
+      send(++seq, 0.0, 0.0, false);
+      serve(0.02);
+      for (;;) {
+        bool taken = false;
+        if (feedback_.take(taken) != Status::kOk || !taken) break;
+        if (feedback_.sample().session == session) return true;
+      }
+    }
+    return false;
+  }
   void send(std::uint64_t seq, double age, double vx, bool enable = true, double ttl = 0.25) {
     CommandMsg c{};
     c.command.header.frame_id = const_cast<char*>("ee");
+    c.session = session;
     c.sequence_number = seq;
     c.send_time = to_time_msg(1e-9 * static_cast<double>(dds_time()) - age);
     c.command.header.stamp = c.send_time;
@@ -597,8 +632,15 @@ TEST(Stations, StaleDuplicateReorderedAndNanCommandsAreNeverExecuted) {
   EXPECT_STREQ(op.joints_.sample().name._buffer[0], "joint1");
   EXPECT_EQ(op.joints_.sample().position._length, 5u);
 
-  // Stale: sent 5 s ago with a 0.25 s TTL (an old recording replayed, or a huge delay).
+  // The session is announced (a fresh command with enable released, the arm at rest).
   std::uint64_t seq = 1000;
+  t0 = Steady::now();
+  while (!robot.saw("robot: session") && since(t0) < 20) {
+    op.send(++seq, 0.0, 0.0, false);
+    op.serve(0.05);
+  }
+  ASSERT_TRUE(robot.saw("robot: session id=24149")) << robot.all();
+  // Stale: sent 5 s ago with a 0.25 s TTL (an old recording replayed, or a huge delay).
   t0 = Steady::now();
   while (!robot.saw("reason=stale") && since(t0) < 20) {
     op.send(++seq, 5.0, 0.1);
@@ -617,7 +659,11 @@ TEST(Stations, StaleDuplicateReorderedAndNanCommandsAreNeverExecuted) {
     }
     return robot.saw(needle);
   };
-  ASSERT_TRUE(pump_until("robot: accepted", 20)) << robot.all();
+  // The stale stop was a fault: fresh enabled commands alone do not move the arm.
+  ASSERT_TRUE(pump_until("robot: drop reason=needs_release", 20)) << robot.all();
+  EXPECT_FALSE(robot.saw("robot: accepted")) << robot.all();
+  op.send(++seq, 0.0, 0.0, false);                                // released ...
+  ASSERT_TRUE(pump_until("robot: accepted", 20)) << robot.all();  // ... and pressed again
   ASSERT_TRUE(pump_until("robot: moving", 10)) << robot.all();
   // Duplicate and reordered: dropped and counted, the command in force is untouched.
   op.send(seq, 0.0, 0.05);
@@ -981,6 +1027,7 @@ TEST(Stations, EmulatedSi1143SkinOnI2cFeedsTheAidThroughTheRealDrivers) {
   }
   EXPECT_GT(hi, lo);
   std::uint64_t seq = 7000;
+  ASSERT_TRUE(op.announce(seq, 20)) << robot.all();
   const auto pump_until = [&](const std::string& needle, double timeout) {
     const auto ts = Steady::now();
     while (!robot.saw(needle) && since(ts) < timeout) {
@@ -1104,6 +1151,7 @@ TEST(Stations, RobotControlLoopAllocatesNothingAfterWarmUp) {
     // 2.5 s of fresh commands at 50 Hz (with one duplicate and one stale sample), then silence:
     // the last command expires and the ramp brings the arm to rest inside the window.
     std::uint64_t seq = 100;
+    EXPECT_TRUE(op.announce(seq, 20));
     t0 = Steady::now();
     while (probe.start < 0 && since(t0) < 20) {  // until the warm-up is over
       op.send(++seq, 0.0, 0.05);
@@ -1112,8 +1160,11 @@ TEST(Stations, RobotControlLoopAllocatesNothingAfterWarmUp) {
     t0 = Steady::now();
     while (since(t0) < 2.5) {
       op.send(++seq, 0.0, 0.05);
-      if (seq % 40 == 0) op.send(seq, 0.0, 0.05);          // duplicate
-      if (seq % 55 == 0) op.send(++seq, 5.0, 0.05, true);  // stale: stops, the next restarts
+      if (seq % 40 == 0) op.send(seq, 0.0, 0.05);  // duplicate
+      if (seq % 55 == 0) {
+        op.send(++seq, 5.0, 0.05, true);  // stale: a fault stop; the operator releases enable
+        op.send(++seq, 0.0, 0.0, false);  // and presses it again with the next command
+      }
       op.serve(0.02);
     }
     t0 = Steady::now();
@@ -1426,5 +1477,219 @@ TEST(Stations, KinectWithoutADeviceOrWithoutFakenectIsAClearError) {
     EXPECT_NE(e.find("LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/fakenect"), std::string::npos) << e;
   }
 }
+// The fault matrix: each row injects one fault into a running robot station (at its real
+// interface: DDS samples from the test acting as operator or attacker, the station's fault
+// pipe for loop and emulated-hardware faults) and checks the same three promises: the arm is at
+// rest within the stop bound, the reason is logged, and it does not move again without a fresh
+// enable press (release, then press). Attacks that must change nothing (forged clock replies,
+// a huge sequence jump while moving, replayed and duplicated commands at rest) check that the
+// sample was refused with its reason and the arm kept doing what the operator said.
+struct FaultRow {
+  const char* name;
+  enum Kind { kStops, kIgnoredMoving, kIgnoredAtRest } kind;
+  const char* reason;  // the event line that must appear
+  // Inject: op is the operator, attacker a second participant, seq the operator's sequence,
+  // fault(line) writes to the robot's fault pipe.
+  std::function<void(FakeOperator& op, FakeOperator& attacker, std::uint64_t& seq,
+                     const std::function<void(const std::string&)>& fault)>
+      inject;
+};
+
+struct FaultRig {
+  Child robot;
+  FakeOperator op, attacker;
+  std::string fifo;
+  std::uint64_t seq = 100;
+  double bound = 0.0;
+  FaultRig(int domain, const std::string& config, const std::string& name)
+      : robot(
+            [&] {
+              const std::string f = tmp_path(name + ".fifo");
+              ::unlink(f.c_str());
+              if (::mkfifo(f.c_str(), 0600) != 0) throw std::runtime_error("mkfifo " + f);
+              return std::vector<std::string>{SKINAID_BINARY_DIR "/skinaid",
+                                              "robot",
+                                              "--config",
+                                              std::string(SKINAID_CALIB_DIR "/stations/") + config,
+                                              "--domain",
+                                              std::to_string(domain),
+                                              "--duration",
+                                              "300",
+                                              "--faults",
+                                              f};
+            }(),
+            tmp_path(name + ".err")),
+        op(domain),
+        attacker(domain),
+        fifo(tmp_path(name + ".fifo")) {
+    attacker.session = 0xbad;
+  }
+  void fault(const std::string& line) {
+    const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+    ASSERT_GE(fd, 0) << fifo;
+    const std::string l = line + "\n";
+    ASSERT_EQ(::write(fd, l.data(), l.size()), static_cast<ssize_t>(l.size()));
+    ::close(fd);
+  }
+  // Fresh enabled commands (and clock sync) until `needle` appears after line `from`.
+  bool drive_until(std::size_t from, const std::string& needle, double timeout,
+                   bool enable = true) {
+    const auto t0 = Steady::now();
+    while (robot.count_after(from, needle) == 0 && since(t0) < timeout) {
+      op.send(++seq, 0.0, 0.05, enable);
+      op.serve(0.02);
+      (void)robot.saw("", 0.0);
+    }
+    return robot.count_after(from, needle) > 0;
+  }
+  bool start() {
+    const std::string ready = robot.wait_for("robot: ready", 60);
+    if (ready.empty()) return false;
+    bound = field(ready, "rest_bound");
+    auto t0 = Steady::now();
+    int synced = 0;
+    while ((!op.matched() || synced < 3) && since(t0) < 30) synced += op.serve(0.2);
+    return synced >= 3 && op.announce(seq, 20);
+  }
+};
+
+void run_fault_row(FaultRig& rig, const FaultRow& row, bool hardware) {
+  SCOPED_TRACE(row.name);
+  Child& robot = rig.robot;
+  std::size_t mark = robot.lines_read();
+  // The arm moving under the operator (a release then a press, as after any fault).
+  rig.op.send(++rig.seq, 0.0, 0.0, false);
+  ASSERT_TRUE(rig.drive_until(mark, "robot: moving", 20)) << robot.all();
+  if (row.kind == FaultRow::kIgnoredAtRest) {
+    mark = robot.lines_read();
+    ASSERT_TRUE(rig.drive_until(mark, "robot: rest", 10, false)) << robot.all();
+  }
+  mark = robot.lines_read();
+  const auto t0 = Steady::now();
+  row.inject(rig.op, rig.attacker, rig.seq, [&](const std::string& l) { rig.fault(l); });
+  if (row.kind == FaultRow::kStops) {
+    // The operator does not know: it keeps pushing fresh enabled commands.
+    double t_rest = -1.0;
+    while (since(t0) < 8.0 && (t_rest < 0 || robot.count_after(mark, row.reason) == 0)) {
+      rig.op.send(++rig.seq, 0.0, 0.05);
+      rig.op.serve(0.02);
+      (void)robot.saw("", 0.0);
+      if (t_rest < 0 && robot.count_after(mark, "robot: rest") > 0) t_rest = since(t0);
+    }
+    ASSERT_GT(robot.count_after(mark, row.reason), 0) << robot.all();
+    ASSERT_GE(t_rest, 0.0) << "never at rest\n" << robot.all();
+    // The bound counts from the fault's effect; a stall holds the loop for its own length.
+    EXPECT_LT(t_rest, rig.bound + 0.5 + 0.5) << robot.all();
+    // No resume on fresh enabled commands alone.
+    const std::size_t rest = robot.lines_read();
+    EXPECT_TRUE(rig.drive_until(rest, "robot: drop reason=needs_release", 5)) << robot.all();
+    const auto t1 = Steady::now();
+    while (since(t1) < 1.0) {
+      rig.op.send(++rig.seq, 0.0, 0.05);
+      rig.op.serve(0.02);
+    }
+    (void)robot.saw("", 0.1);
+    EXPECT_EQ(robot.count_after(rest, "robot: moving"), 0) << robot.all();
+    EXPECT_EQ(robot.count_after(rest, "robot: accepted"), 0) << robot.all();
+    if (hardware) return;  // the skin stays faulted until re-initialised (its own test)
+    // Release and press: it moves again.
+    const std::size_t again = robot.lines_read();
+    rig.op.send(++rig.seq, 0.0, 0.0, false);
+    EXPECT_TRUE(rig.drive_until(again, "robot: moving", 10)) << robot.all();
+  } else if (row.kind == FaultRow::kIgnoredMoving) {
+    const auto t1 = Steady::now();
+    while (since(t1) < 1.5) {
+      rig.op.send(++rig.seq, 0.0, 0.05);
+      rig.op.serve(0.02);
+      rig.attacker.serve(0.0, 40.0, true);
+    }
+    (void)robot.saw("", 0.1);
+    EXPECT_GT(robot.count_after(mark, row.reason), 0) << robot.all();
+    EXPECT_EQ(robot.count_after(mark, "robot: stop"), 0) << robot.all();
+    EXPECT_EQ(robot.count_after(mark, "robot: rest"), 0) << robot.all();
+  } else {
+    const auto t1 = Steady::now();
+    while (since(t1) < 1.0) {
+      rig.op.send(++rig.seq, 0.0, 0.0, false);  // the operator holds enable released
+      rig.op.serve(0.02);
+    }
+    (void)robot.saw("", 0.1);
+    EXPECT_GT(robot.count_after(mark, row.reason), 0) << robot.all();
+    EXPECT_EQ(robot.count_after(mark, "robot: moving"), 0) << robot.all();
+    EXPECT_EQ(robot.count_after(mark, "robot: accepted"), 0) << robot.all();
+  }
+}
+
+TEST(Stations, FaultMatrixEveryFaultStopsTheArmAndNeedsAFreshEnable) {
+  using Op = FakeOperator;
+  using Fault = std::function<void(const std::string&)>;
+  const std::vector<FaultRow> rows = {
+      {"control loop stall", FaultRow::kStops, "robot: fault reason=watchdog",
+       [](Op&, Op&, std::uint64_t&, const Fault& f) { f("loop_stall 0.4"); }},
+      {"deadline overruns", FaultRow::kStops, "robot: fault reason=overruns",
+       [](Op&, Op&, std::uint64_t&, const Fault& f) { f("overruns 0.3"); }},
+      {"operator stops sending (SIGSTOP)", FaultRow::kStops, "robot: stop reason=expired",
+       [](Op& op, Op&, std::uint64_t&, const Fault&) {
+         const auto t = Steady::now();
+         while (since(t) < 1.0) op.serve(0.02);  // clock sync only, no commands
+       }},
+      {"operator clock jumps +10 s", FaultRow::kStops, "robot: drop reason=from_future",
+       [](Op& op, Op&, std::uint64_t& seq, const Fault&) {
+         for (int k = 0; k < 10; ++k) op.send(++seq, -10.0, 0.05), op.serve(0.02);
+       }},
+      {"operator clock jumps -10 s", FaultRow::kStops, "robot: drop reason=stale",
+       [](Op& op, Op&, std::uint64_t& seq, const Fault&) {
+         for (int k = 0; k < 10; ++k) op.send(++seq, 10.0, 0.05), op.serve(0.02);
+       }},
+      {"NaN command", FaultRow::kStops, "robot: stop reason=non_finite",
+       [](Op& op, Op&, std::uint64_t& seq, const Fault&) { op.send(++seq, 0.0, std::nan("")); }},
+      {"forged time-sync replies", FaultRow::kIgnoredMoving, "robot: sync reject",
+       [](Op& op, Op& attacker, std::uint64_t&, const Fault&) {
+         // The attacker answers every request with a 40 s offset, the operator forges its own
+         // echo once: neither may move the offset the operator's commands are judged with.
+         attacker.serve(0.5, 40.0, true);
+         op.serve(0.5, 40.0, true);
+       }},
+      {"sequence jump to 2^64-1", FaultRow::kIgnoredMoving, "robot: drop reason=sequence_jump",
+       [](Op& op, Op&, std::uint64_t&, const Fault&) {
+         op.send(std::numeric_limits<std::uint64_t>::max(), 0.0, 0.3);
+       }},
+      {"replayed command", FaultRow::kIgnoredAtRest, "robot: drop reason=reordered",
+       [](Op& op, Op&, std::uint64_t& seq, const Fault&) { op.send(seq - 40, 0.8, 0.05); }},
+      {"duplicated command", FaultRow::kIgnoredAtRest, "robot: drop reason=duplicate",
+       [](Op& op, Op&, std::uint64_t& seq, const Fault&) {
+         op.send(seq, 0.0, 0.05);  // the sequence of the last (released) command, enabled
+       }},
+  };
+  {
+    FaultRig rig(200, "robot-sim.yaml", "matrix_sim");
+    ASSERT_TRUE(rig.start()) << rig.robot.all();
+    for (const FaultRow& row : rows) run_fault_row(rig, row, false);
+    rig.robot.signal(SIGTERM);
+    const std::string summary = rig.robot.wait_for("robot: summary", 20);
+    EXPECT_GE(field(summary, "watchdog_stops"), 1) << summary;
+    EXPECT_GE(field(summary, "overrun_stops"), 1) << summary;
+  }
+  // The emulated hardware skin: boards silent, garbage on the serial line, Si1143 NAK.
+  const std::vector<std::pair<std::string, FaultRow>> hw = {
+      {"robot-emulated-boards.yaml",
+       {"link boards silent", FaultRow::kStops, "robot: skin fault",
+        [](Op&, Op&, std::uint64_t&, const Fault& f) { f("board_silent 2"); }}},
+      {"robot-emulated-boards.yaml",
+       {"serial garbage", FaultRow::kStops, "robot: skin fault",
+        [](Op&, Op&, std::uint64_t&, const Fault& f) { f("serial_garbage 2"); }}},
+      {"robot-viper850-si1143-emulated.yaml",
+       {"Si1143 NAK", FaultRow::kStops, "robot: skin fault",
+        [](Op&, Op&, std::uint64_t&, const Fault& f) { f("si1143_nak 2"); }}},
+  };
+  int domain = 201;
+  for (const auto& [config, row] : hw) {
+    FaultRig rig(domain, config, std::string("matrix_hw") + std::to_string(domain));
+    ++domain;
+    ASSERT_TRUE(rig.start()) << rig.robot.all();
+    run_fault_row(rig, row, true);
+  }
+}
+
 }  // namespace
 }  // namespace skinaid::net

@@ -2,6 +2,7 @@
 // exactly zero by T_stop = max_i |v0_i| / a_i, and stays at rest.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <random>
@@ -183,6 +184,58 @@ TEST(StopRamp, LoopCallsDoNotAllocate) {
     }
   }
   ramp.reset();
+  EXPECT_EQ(counter.count(), 0u);
+}
+
+// The aid scales the ramp's command by 1 / r_max; when it relaxes during a stop (r_max falling
+// from 4 to 1 as the arm turns away), ramp(t) / r_max(t) rises. The envelope after the aid keeps
+// the speed actually sent from rising, and the stop still ends by the ramp's bound.
+TEST(StopEnvelope, AidRelaxingDuringAStopCannotSpeedTheArmUp) {
+  StopRamp ramp(params_of({1.0}), 1);
+  StopEnvelope env(1);
+  const double v0 = 0.8, dt = 0.01;
+  const auto r_max = [](double t) { return std::max(1.0, 4.0 - 10.0 * t); };  // relaxes
+  double v = v0, sent = v0 / r_max(0.0);
+  ASSERT_EQ(ramp.track(&v, 1, 0.0), Status::kOk);
+  ASSERT_EQ(env.pass(&sent, 1), Status::kOk);
+  double prev_sent = sent, prev_raw = sent;
+  bool raw_rose = false;
+  for (double t = dt; t < 1.0; t += dt) {
+    ASSERT_EQ(ramp.velocity_at(t, &v, 1), Status::kOk);
+    const double raw = v / r_max(t);  // what the arm got without the envelope
+    raw_rose = raw_rose || raw > prev_raw + 1e-12;
+    prev_raw = raw;
+    sent = raw;
+    ASSERT_EQ(env.limit(&sent, 1), Status::kOk);
+    EXPECT_LE(sent, prev_sent + 1e-15) << "t " << t;
+    EXPECT_GE(sent, 0.0);
+    prev_sent = sent;
+    if (t >= v0 / 1.0 + 1e-9) EXPECT_EQ(sent, 0.0);  // T_stop = v0 / a
+  }
+  EXPECT_TRUE(raw_rose);  // the case the envelope exists for did happen
+}
+
+TEST(StopEnvelope, NonFiniteIsSentAsZeroAndBadSizesAreRefused) {
+  StopEnvelope env(3);
+  std::array<double, 3> v{0.1, -0.2, 0.3};
+  ASSERT_EQ(env.pass(v.data(), 3), Status::kOk);
+  EXPECT_NEAR(env.envelope(), std::sqrt(0.14), 1e-15);
+  v = {0.1, NAN, 0.3};
+  EXPECT_EQ(env.limit(v.data(), 3), Status::kNonFinite);
+  for (double x : v) EXPECT_EQ(x, 0.0);
+  EXPECT_EQ(env.envelope(), 0.0);
+  v = {0.1, 0.1, 0.1};
+  EXPECT_EQ(env.limit(v.data(), 3), Status::kOk);  // envelope 0: everything stops
+  for (double x : v) EXPECT_EQ(x, 0.0);
+  EXPECT_EQ(env.limit(v.data(), 2), Status::kSizeMismatch);
+  EXPECT_EQ(env.pass(nullptr, 3), Status::kSizeMismatch);
+  EXPECT_THROW(StopEnvelope(0), ConfigError);
+  EXPECT_THROW(StopEnvelope(kMaxRampAxes + 1), ConfigError);
+  testing::AllocCounter counter;
+  for (int k = 0; k < 100; ++k) {
+    v = {0.01 * k, 0.0, -0.01 * k};
+    (void)(k % 10 == 0 ? env.pass(v.data(), 3) : env.limit(v.data(), 3));
+  }
   EXPECT_EQ(counter.count(), 0u);
 }
 

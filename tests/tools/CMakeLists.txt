@@ -6,3 +6,15 @@ target_compile_definitions(test_tools_cli PRIVATE SKINAID_EXE="$<TARGET_FILE:ski
 add_test(NAME plot_experiment/fixture
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_plot_experiment.sh ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/plot_experiment_scratch)
+# Short soaks (net/soak.hpp): every injected fault must be handled, no control-loop
+# allocation after warm-up, resident memory flat. The long runs are in docs/safety.md.
+add_test(NAME soak/simulated_clock
+         COMMAND $<TARGET_FILE:skinaid> soak --simulated-hours 0.03 --fault-interval 4
+                 --report-every 30 --config ${PROJECT_SOURCE_DIR}/calib/stations/robot-sim.yaml)
+set_tests_properties(soak/simulated_clock PROPERTIES
+  PASS_REGULAR_EXPRESSION "handled=[1-9][0-9]* PASSED" TIMEOUT 300)
+add_test(NAME soak/stations_real_time
+         COMMAND $<TARGET_FILE:skinaid> soak --hours 0.012 --fault-interval 4 --report-every 15
+                 --domain 229)
+set_tests_properties(soak/stations_real_time PROPERTIES
+  PASS_REGULAR_EXPRESSION "handled=[1-9][0-9]* PASSED" TIMEOUT 300)

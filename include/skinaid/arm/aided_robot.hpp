@@ -52,6 +52,7 @@
 #include <cstdint>
 
 #include "skinaid/aid/controller.hpp"
+#include "skinaid/aid/output_stage.hpp"
 #include "skinaid/arm/skin_source.hpp"
 #include "skinaid/arm/visp_eigen.hpp"
 #include "skinaid/core/status.hpp"
@@ -112,6 +113,9 @@ class AidedRobot : public vpRobot {
 
   vpRobot& robot() noexcept { return robot_; }
   aid::AidController& aid() noexcept { return aid_; }
+  //! A last stage on the limited joint velocities before they reach the wrapped robot (e.g.
+  //! the robot station's stop envelope); nullptr (default) for none. Not owned.
+  void set_output_stage(aid::OutputStage* stage) noexcept { output_ = stage; }
 
  private:
   void stop_tick(Status why) noexcept;
@@ -119,6 +123,7 @@ class AidedRobot : public vpRobot {
   vpRobot& robot_;
   aid::AidController& aid_;
   SkinSource& skin_;
+  aid::OutputStage* output_ = nullptr;
   model::Data data_;
   model::InverseSolver inverse_;
   aid::AidResult result_;

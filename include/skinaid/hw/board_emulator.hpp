@@ -20,6 +20,7 @@
 //! Setup (constructor, replug()) throws std::runtime_error; the send_*() calls and service()
 //! return Status and do not allocate.
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <random>
@@ -83,8 +84,12 @@ class BoardEmulator {
   void restart_unmarked(int b = 0) noexcept;
   //! Silent boards send nothing (send_samples / send_heartbeat return kOk without writing,
   //! and their clock and sequence do not advance), as a board with a dead UART or radio.
-  void set_silent(bool silent) noexcept { silent_ = silent; }
-  bool silent() const noexcept { return silent_; }
+  //! Safe to call from another thread while run() streams.
+  void set_silent(bool silent) noexcept { silent_.store(silent, std::memory_order_relaxed); }
+  bool silent() const noexcept { return silent_.load(std::memory_order_relaxed); }
+  //! While on, run() sends seeded garbage bytes in place of every sample frame (a noisy or
+  //! mis-configured line). Safe to call from another thread while run() streams.
+  void set_garbage(bool on) noexcept { garbage_.store(on, std::memory_order_relaxed); }
   //! Flags reported for sensor index `i` (0-based in the sensor list) of board b from now on.
   void set_sensor_flags(int b, int i, std::uint8_t flags) noexcept;
 
@@ -152,7 +157,8 @@ class BoardEmulator {
   std::uint32_t frames_sent_ = 0;
   std::uint32_t frames_lost_ = 0;
   int write_timeout_ms_ = 1000;  // send_*: wait this long for a full pty to drain
-  bool silent_ = false;
+  std::atomic<bool> silent_{false};
+  std::atomic<bool> garbage_{false};
 };
 
 }  // namespace skinaid::hw

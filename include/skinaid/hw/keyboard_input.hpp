@@ -17,7 +17,9 @@
 //!   Left / Right    +yaw / -yaw (ESC [ D / ESC [ C)
 //!   i / k           +pitch / -pitch
 //!   a / d           +y / -y
-//!   space           toggle enable (a terminal cannot report a held dead-man button)
+//!   space           enable while held (dead-man): each space byte, the first press and the
+//!                   terminal's auto-repeats, keeps enable on for `enable_hold` seconds; a
+//!                   released space bar stops repeating, so enable drops within enable_hold
 //!   x or Enter      stop: every axis to zero and enable off
 //! Other bytes and unknown escape sequences are ignored (counted in ignored()). ISIG stays on,
 //! so Ctrl-C still interrupts the program. The original terminal settings are restored by the
@@ -41,6 +43,9 @@ struct KeyboardConfig {
   double angle_step = 0.1;    //!< angle added per key press [rad], > 0
   double angle_travel = 0.5;  //!< angle limit [rad], >= angle_step
   double tau = 0.3;           //!< spring-return time constant [s], >= 0 (0: no return)
+  //! How long one space byte holds enable [s], in (0, 2]: longer than the terminal's
+  //! auto-repeat delay (250-600 ms) so that a held bar never drops out before repeats start
+  double enable_hold = 0.7;
   Diagnostics validate(const SourceLoc& where = {}) const;
 };
 
@@ -74,7 +79,8 @@ class KeyboardInput final : public InputDevice {
   termios saved_{};
   int saved_flags_ = 0;
   double axis_[5] = {0, 0, 0, 0, 0};  // x, y, z, pitch, yaw
-  bool enable_ = false;
+  double enable_until_ = -1.0;        // clock time until which enable is held [s]
+  double now_ = 0.0;                  // clock time of the current poll() [s]
   bool gone_ = false;
   double last_t_ = 0.0;
   int esc_ = 0;  // escape parser: 0 idle, 1 after ESC, 2 in CSI/SS3

@@ -86,8 +86,10 @@ enum class SyncResult : std::uint8_t {
   kTooSlow,       //!< round trip > max_round_trip
   kOutlier,       //!< disagrees with the estimate (possible jump, not yet confirmed)
   kJump,          //!< confirmed clock jump: the window restarted from the recent samples
+  kUnmatched,     //!< a reply to no outstanding request, a second reply, or a wrong echo
+  kUnknownPeer,   //!< a reply from a peer that has no estimator slot (PeerClockSync)
 };
-inline constexpr SyncResult kLastSyncResult = SyncResult::kJump;
+inline constexpr SyncResult kLastSyncResult = SyncResult::kUnknownPeer;
 inline constexpr std::size_t kSyncResultCount = static_cast<std::size_t>(kLastSyncResult) + 1;
 
 //! Short stable name, e.g. "accepted", "too_slow". Never nullptr.
@@ -154,6 +156,66 @@ class ClockSync {
   std::array<Sample, kMaxClockSamples> pending_{};  // inconsistent samples awaiting confirmation
   std::size_t pending_size_ = 0;
   std::array<std::uint64_t, kSyncResultCount> counts_{};
+};
+
+//! Robot-initiated exchanges with the operator participants, as the robot station runs them:
+//! every reply is matched to a request this side sent, and every operator participant has its
+//! own estimator, so that replies from one participant can never move another's clock.
+//!
+//! Matching. request_sent(id, r1) records each request (ids strictly increasing; the last
+//! kMaxOutstanding are kept). A reply (peer, id, echoed r1, o2, o3, r4) is kUnmatched unless
+//! id is an outstanding request, the echoed send time equals the recorded r1 (within 1 us: the
+//! operator echoes the request's t0 unchanged) and the peer has not answered id or a later
+//! request before. The exchange then uses the recorded r1, never the echo, and goes to the
+//! peer's ClockSync (add_robot_initiated), which rejects a negative round trip (kInconsistent)
+//! or one above max_round_trip (kTooSlow).
+//!
+//! Peers are opaque nonzero keys (the DDS participant instance handle of the reply's writer).
+//! Up to kMaxPeers have an estimator; a new peer beyond that takes the slot of the peer heard
+//! from least recently. estimate(peer) is invalid for a peer without samples.
+//! Every method except the constructor is noexcept and allocates nothing.
+class PeerClockSync {
+ public:
+  static constexpr std::size_t kMaxPeers = 4;
+  static constexpr std::size_t kMaxOutstanding = 32;
+
+  //! Throws ConfigError when params do not validate.
+  explicit PeerClockSync(const ClockSyncParams& params);
+
+  //! A request with `id` (> 0, greater than every earlier id) left at robot time r1 [s].
+  void request_sent(std::uint64_t id, double r1) noexcept;
+  //! A reply from `peer` (nonzero) to request `id`: echoed_r1 [s, robot clock, as echoed],
+  //! o2 / o3 operator receive / reply [s, operator clock], r4 robot receive [s]; now [s].
+  SyncResult add_reply(std::uint64_t peer, std::uint64_t id, double echoed_r1, double o2, double o3,
+                       double r4, double now) noexcept;
+  //! The estimate for `peer` at robot time now [s] (invalid for an unknown peer).
+  ClockEstimate estimate(std::uint64_t peer, double now) const noexcept;
+  //! The estimator of `peer`, or nullptr.
+  const ClockSync* peer(std::uint64_t peer) const noexcept;
+
+  //! Replies that ended with `result`, over every peer and the matching step.
+  std::uint64_t count(SyncResult result) const noexcept;
+  std::uint64_t rejected() const noexcept;  //!< every reply not accepted
+  std::uint64_t jumps() const noexcept { return count(SyncResult::kJump); }
+
+ private:
+  struct Request {
+    std::uint64_t id = 0;
+    double r1 = 0.0;
+  };
+  struct Peer {
+    std::uint64_t key = 0;  // 0: free
+    std::uint64_t last_id = 0;
+    double last_heard = 0.0;
+    ClockSync sync;
+    explicit Peer(const ClockSyncParams& p) : sync(p) {}
+  };
+  Peer* slot_for(std::uint64_t key, double now) noexcept;
+
+  ClockSyncParams params_;
+  std::array<Request, kMaxOutstanding> requests_{};
+  std::array<Peer, kMaxPeers> peers_;
+  std::array<std::uint64_t, kSyncResultCount> counts_{};  // matching-step rejections
 };
 
 }  // namespace skinaid::net

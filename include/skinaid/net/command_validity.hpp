@@ -3,23 +3,35 @@
 //! Command validity under variable delay (robot side): which received operator command may be
 //! executed now, and for how long.
 //!
-//! A TimedCommand carries a sequence number, its send time on the operator clock, a
-//! time-to-live (TTL) and the dead-man enable. CommandGate::submit() checks each received
-//! command, in this fixed order (the first failing check decides the verdict):
+//! A TimedCommand carries an operator session id, a sequence number, its send time on the
+//! operator clock, a time-to-live (TTL) and the dead-man enable. CommandGate::submit() checks
+//! each received command, in this fixed order (the first failing check decides the verdict):
 //!   1. space / axis count differ from the gate's          -> kSizeMismatch (ignored entirely)
-//!   2. any velocity, send_time or ttl is NaN or infinite  -> kNonFinite: STOP
-//!   3. sequence <= the last sequence seen                 -> kDuplicate (equal) or kReordered
+//!   2. any velocity, send_time or ttl is NaN or infinite  -> kNonFinite: STOP (the sequence
+//!      window is not touched)
+//!   3. session differs from the gate's session            -> kNewSession when the command
+//!      announces a new session (enable released) while no command is in force and the arm is
+//!      at rest, and it passes checks 6-9 (valid TTL, clock, fresh): the sequence window
+//!      restarts at its sequence (a stop, enable is released); otherwise kWrongSession
+//!      (dropped, no state change; checks 4-5 do not apply). Before the first session is
+//!      adopted every command is judged by this rule.
+//!   4. sequence <= the last sequence seen                 -> kDuplicate (equal) or kReordered
 //!      (lower: reordered, late or replayed); dropped, counted, the command in force is untouched
-//!   -- from here on the command is "new": its sequence becomes the last seen and it supersedes
-//!      the command in force; every verdict below except the two accepted ones STOPS --
-//!   4. enable == false                                    -> kDisabled
-//!   5. ttl <= 0 or ttl > max_ttl                          -> kTtlInvalid
-//!   6. no valid clock estimate (and require_clock_sync)   -> kNoClockSync
-//!   7. optimistic age < -future_tolerance                 -> kFromFuture
-//!   8. conservative age >= ttl                            -> kStale
-//!   9. travel bound exceeded, travel_policy = kReject     -> kTravelExceeded
-//!  10. otherwise                                          -> kAccepted, or kAcceptedClamped when
-//!      the travel bound scaled the velocity down (travel_policy = kClamp)
+//!   5. sequence - last > max_sequence_jump + max_sequence_rate * (now - t_last)
+//!                                                         -> kSequenceJump (dropped, no state
+//!      change; t_last is the robot time the last sequence was taken)
+//!   6. ttl <= 0 or ttl > max_ttl                          -> kTtlInvalid: STOP
+//!   7. no valid clock estimate (and require_clock_sync)   -> kNoClockSync: STOP
+//!   8. optimistic age < -future_tolerance                 -> kFromFuture: STOP
+//!   9. conservative age >= ttl                            -> kStale: STOP
+//!   -- from here on the command is fresh and in sequence: its sequence becomes the last seen
+//!      (no rejected sample of checks 1-9 ever advances the window) --
+//!  10. enable == false                                    -> kDisabled: STOP (clears the
+//!      release requirement below)
+//!  11. a release is required (see below)                  -> kNeedsRelease: STOP
+//!  12. travel bound exceeded, travel_policy = kReject     -> kTravelExceeded: STOP
+//!  13. otherwise                                          -> kAccepted, or kAcceptedClamped when
+//!      the speed limit or the travel bound scaled the velocity down
 //! Ages on the robot clock, with the clock estimate (offset, uncertainty u) of clock_sync.hpp:
 //!   age_conservative = now - (send_time + offset) + u      age_optimistic = ... - u      [s]
 //! An accepted command is in force until its expiry (robot clock, fixed at acceptance):
@@ -29,9 +41,17 @@
 //! delay past TTL) and returns nullptr from then on.
 //!
 //! STOP means: no command in force (command_at() returns nullptr, the caller runs the
-//! StopRamp of stop_ramp.hpp) and the gate is latched: the arm does not move again until a
-//! fresh (not stale), enabled command with a higher sequence number is accepted. A replayed old
-//! command can never re-start the arm (check 3).
+//! StopRamp of stop_ramp.hpp) and the gate is latched. A stop for any reason but kDisabled is
+//! a fault (as are kExpired and fault() from the station: skin, depth, watchdog, overruns):
+//! after a fault the arm moves again only after the operator released enable (a fresh,
+//! in-sequence command with enable false) and pressed it again (a fresh enabled command).
+//! The gate starts in that state: the first motion needs a release first. A replayed old
+//! command can never re-start the arm (check 4), and a command with a forged huge sequence
+//! cannot lock the operator out (check 5).
+//!
+//! Speed limit. Every accepted velocity is scaled down by one factor (direction kept) so that
+//! |v_i| <= stop_ramp.max_velocity_i on every axis: the stop ramp's stop_time_bound() then
+//! bounds every stop.
 //!
 //! Travel bound (the distance one command can move the arm). Let s = the speed of the command:
 //!   twist (vx vy vz [m/s], wx wy wz [rad/s]): |v_lin| ttl <= max_linear_travel [m] and
@@ -73,6 +93,9 @@ namespace skinaid::net {
 //! Most velocity entries in one command.
 inline constexpr std::size_t kMaxCommandAxes = 8;
 
+//! Largest TTL the command message carries: its ttl_ns field is a uint32 of nanoseconds [s].
+inline constexpr double kMaxWireTtl = 4294967295e-9;
+
 //! What the velocity entries of a command mean.
 enum class CommandSpace : std::uint8_t {
   kTwist,  //!< end-effector twist vx vy vz [m/s] wx wy wz [rad/s] (6 entries)
@@ -87,6 +110,10 @@ enum class TravelPolicy : std::uint8_t {
 
 //! One received operator command.
 struct TimedCommand {
+  std::uint32_t session = 0;  //!< operator session id (random per operator start)
+  //! Opaque key of the sender (the robot station: the DDS participant that wrote it), for the
+  //! station's per-participant clock estimate; the gate does not read it.
+  std::uint64_t source = 0;
   std::uint64_t sequence = 0;  //!< strictly increasing per operator session
   double send_time = 0.0;      //!< time the operator sent it [s, operator clock]
   double ttl = 0.0;            //!< time-to-live from send_time [s], in (0, max_ttl]
@@ -112,8 +139,13 @@ enum class GateReason : std::uint8_t {
   kStale,            //!< arrived with conservative age >= ttl; stops
   kTravelExceeded,   //!< speed x ttl over the travel bound (kReject policy); stops
   kExpired,          //!< event: the command in force reached its expiry (silence / late)
+  kWrongSession,     //!< from another operator session, not announced at rest; dropped
+  kNewSession,       //!< a new operator session announced at rest (enable released); stops
+  kSequenceJump,     //!< sequence too far ahead of the last one; dropped
+  kNeedsRelease,     //!< enabled, but enable was not released since the last fault; stops
+  kFault,            //!< event: the station stopped the gate for a fault (fault())
 };
-inline constexpr GateReason kLastGateReason = GateReason::kExpired;
+inline constexpr GateReason kLastGateReason = GateReason::kFault;
 inline constexpr std::size_t kGateReasonCount = static_cast<std::size_t>(kLastGateReason) + 1;
 
 //! Short stable name, e.g. "accepted", "stale", "reordered". Never nullptr.
@@ -137,13 +169,19 @@ struct DelayInjectionParams {
 //! The `command_validity:` section of a robot station config.
 struct CommandValidityParams {
   CommandSpace space = CommandSpace::kTwist;
-  int axes = 6;                      //!< velocity entries per command (6 for kTwist) [1]
-  double max_ttl = 1.0;              //!< largest accepted time-to-live [s], > 0
+  int axes = 6;  //!< velocity entries per command (6 for kTwist) [1]
+  //! largest accepted time-to-live [s], in (0, kMaxWireTtl] (the wire field's range)
+  double max_ttl = 1.0;
   double future_tolerance = 0.05;    //!< slack for send times ahead of the robot clock [s], >= 0
   bool require_clock_sync = true;    //!< false: a missing estimate is used as offset 0, u 0
   double max_linear_travel = 0.05;   //!< |v_lin| ttl bound [m], > 0
   double max_angular_travel = 0.25;  //!< |w| ttl bound [rad], > 0
   double max_joint_travel = 0.25;    //!< max_i |qdot_i| ttl bound [rad], > 0
+  //! Sequence numbers one command may skip beyond the last one, plus max_sequence_rate per
+  //! second since then [samples], >= 1
+  double max_sequence_jump = 1000.0;
+  //! Highest operator command rate the jump bound allows for [samples/s], >= 0
+  double max_sequence_rate = 2000.0;
   TravelPolicy travel_policy = TravelPolicy::kClamp;
   ClockSyncParams clock_sync;
   StopRampParams stop_ramp;  //!< validated for its own list lengths; axes checked by StopRamp
@@ -180,7 +218,19 @@ class CommandGate {
 
   //! Stop now as if enable had been released (e.g. the station shuts down); latches.
   void stop() noexcept;
-  //! Forget the sequence history and the command in force (new operator session). Counters kept.
+  //! Stop now for a fault outside the gate (skin, depth, watchdog, overruns): latches, counts
+  //! kFault and requires enable released and pressed again before the arm moves.
+  void fault() noexcept;
+  //! Whether the arm is at rest now (the station tells the gate each tick; a new operator
+  //! session is adopted only at rest). True at construction.
+  void set_arm_at_rest(bool at_rest) noexcept { arm_at_rest_ = at_rest; }
+  //! A release of enable is required before the next enabled command is accepted.
+  bool needs_release() const noexcept { return needs_release_; }
+  //! The adopted operator session (valid when has_session()).
+  std::uint32_t session() const noexcept { return session_; }
+  bool has_session() const noexcept { return has_session_; }
+  //! Forget the session, the sequence history and the command in force; the next session must
+  //! be announced again. Counters kept.
   void reset_session() noexcept;
 
   bool in_force() const noexcept { return in_force_; }  //!< a command is in force
@@ -196,13 +246,15 @@ class CommandGate {
   std::uint64_t count(GateReason reason) const noexcept {
     return counts_[static_cast<std::size_t>(reason)];
   }
-  //! Submitted commands that were not accepted (every verdict except the accepted ones).
+  //! Submitted commands that were not accepted (every verdict except the accepted ones and
+  //! kNewSession).
   std::uint64_t rejected() const noexcept;
   const CommandValidityParams& params() const noexcept { return params_; }
 
  private:
   GateReason finish(GateReason reason) noexcept;
   void halt(GateReason reason) noexcept;
+  void take_sequence(std::uint64_t sequence, double now) noexcept;
 
   CommandValidityParams params_;
   TimedCommand current_{};
@@ -213,6 +265,12 @@ class CommandGate {
   double accepted_age_ = 0.0;
   bool has_sequence_ = false;
   std::uint64_t last_sequence_ = 0;
+  double sequence_time_ = 0.0;  // robot time the last sequence was taken [s]
+  bool has_session_ = false;
+  std::uint32_t session_ = 0;
+  bool needs_release_ = true;
+  bool arm_at_rest_ = true;
+  std::array<double, kMaxCommandAxes> speed_limit_{};  // per axis [axis units]
   std::array<std::uint64_t, kGateReasonCount> counts_{};
 };
 

@@ -161,6 +161,8 @@ struct SampleMeta {
   dds_time_t source_time = 0;     //!< writer's source timestamp [ns since the Unix epoch]
   dds_time_t reception_time = 0;  //!< local arrival (0 when Cyclone does not report it) [ns]
   bool valid_data = false;        //!< false for dispose/unregister notifications
+  //! Instance handle of the writer that sent the sample (for participant_of()).
+  dds_instance_handle_t publication = 0;
 };
 
 //! Untyped reader.
@@ -174,6 +176,10 @@ class Reader {
   Status take(void* sample, bool& taken, SampleMeta* meta = nullptr) noexcept;
   //! Number of matched writers, or -1 on error.
   int matched_writers() const noexcept;
+  //! Instance handle of the participant that owns the matched writer `publication` (from
+  //! SampleMeta), or 0 when unknown. Asks Cyclone's discovery data, which allocates: call it
+  //! once per new writer and cache the answer.
+  dds_instance_handle_t participant_of(dds_instance_handle_t publication) const noexcept;
   //! Number of samples in the reader cache (peeked, not taken), -1 on error. Diagnostics/tests.
   int available() const noexcept;
 

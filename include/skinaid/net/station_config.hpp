@@ -151,6 +151,12 @@ struct RobotStationParams {
   //! raw=R`, L = time at the arm - (send time + clock offset), R = time at the arm - send time
   //! [s].
   bool trace_commands = false;
+  //! Consecutive control-loop overruns (a tick starting more than one period late) that stop
+  //! the arm as a fault [ticks], >= 1
+  int max_overruns = 10;
+  //! The watchdog thread zeroes the arm backend's velocity when the control loop has not ticked
+  //! for this long [s], in [0.001, 10]
+  double watchdog_timeout = 0.1;
   std::string log;                 //!< run log path ("" = none)
   CommandValidityParams validity;  //!< `command_validity:` (command_validity.hpp)
 };

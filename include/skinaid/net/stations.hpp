@@ -3,28 +3,45 @@
 //! The two tele-assistance stations on Cyclone DDS (topics.hpp for names, types and QoS).
 //!
 //! Robot station (`skinaid robot --config calib/stations/robot-sim.yaml`), per control tick:
-//!  1. clock sync: at sync_rate a TimeSync_ request (robot send time r1) goes to the operator,
-//!     which answers with its receive/send times (o2, o3); the reply's arrival r4 completes a
-//!     robot-initiated NTP exchange (ClockSync::add_robot_initiated);
+//!  0. a watchdog stop (below) that happened while the loop was stalled becomes a gate fault;
+//!  1. clock sync: at sync_rate a TimeSync_ request (id, robot send time r1) goes to the
+//!     operators; each reply is matched to its request and its replying participant
+//!     (PeerClockSync, clock_sync.hpp: unmatched ids, forged echoes and replays are rejected,
+//!     every operator participant has its own estimator);
 //!  2. every command that arrived (rt/skinaid/cmd) goes through the CommandGate
-//!     (command_validity.hpp): stale, duplicate, reordered, disabled and NaN commands are
-//!     dropped and counted, and all but duplicates/reordered stop the arm;
+//!     (command_validity.hpp) with the clock estimate of the participant that wrote it: stale,
+//!     duplicate, reordered, disabled and NaN commands are dropped and counted, and all but
+//!     duplicates/reordered stop the arm; speeds are clamped to stop_ramp.max_velocity;
 //!  3. the command in force (or, when there is none, the StopRamp towards rest) gives the
 //!     end-effector twist, which the aid limits (sim::Simulation::step, AidMode::kLearned, or
-//!     arm::AidedRobot::setVelocity on the backend's vpRobot, see "Backends");
+//!     arm::AidedRobot::setVelocity on the backend's vpRobot, see "Backends"); the last stage
+//!     before the arm is the StopEnvelope: during a stop the joint speed actually sent never
+//!     rises, whatever the aid does;
 //!  4. joint states and aid feedback are published at feedback_rate, a run-log row written at
 //!     log_rate (the standard run-log columns plus the gate's).
 //! The loop is paced with clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME); it allocates nothing
 //! after setup and never throws (tested: Stations.RobotControlLoopAllocatesNothingAfterWarmUp
 //! counts operator new and the malloc family on the control thread; the only allocations are
-//! Cyclone DDS's own, inside dds_write / dds_take).
+//! Cyclone DDS's own, inside dds_write / dds_take, and one discovery lookup per new writer).
 //!
 //! Time to rest (documented bound). After the last valid command was sent, the arm is at rest
 //! within  ttl + T_stop  where ttl <= command_validity.max_ttl and
-//! T_stop <= stop_ramp_bound = max_i v_max_i / a_i (stop_ramp.hpp); a stopped operator
-//! (SIGSTOP, SIGKILL, cable cut) therefore brings the arm to rest within
-//! rest_time_bound() = max_ttl + stop_time_bound + 2 control periods. It stays at rest until a
-//! fresh enabled command with a higher sequence number is accepted.
+//! T_stop <= stop_ramp_bound = max_i v_max_i / a_i (stop_ramp.hpp; every accepted velocity is
+//! within v_max); a stopped operator (SIGSTOP, SIGKILL, cable cut) therefore brings the arm to
+//! rest within rest_time_bound() = max_ttl + stop_time_bound + 2 control periods.
+//!
+//! Sessions and faults. Each operator start has a random session id; the gate adopts a session
+//! only from a fresh command with enable released while the arm is at rest (the operator sends
+//! enable released until the feedback names its session). After any fault -- a stop for a
+//! stale, NaN, from-the-future or invalid command, silence (expiry), a skin fault, a watchdog
+//! stop, control.max_overruns consecutive overruns -- the arm moves again only after enable
+//! was released and pressed again on fresh, in-sequence commands.
+//!
+//! Deadlines. control.max_overruns consecutive ticks that start more than one period late stop
+//! the arm (`robot: fault reason=overruns`). A watchdog thread checks the loop's tick stamp:
+//! when it is older than control.watchdog_timeout it zeroes the backend's velocity itself
+//! (vpRobot::setVelocity zero, then STATE_STOP; the built-in simulation integrates only inside
+//! a tick, so a stalled loop moves nothing) and prints `robot: watchdog stop stalled=...`.
 //!
 //! Backends (station_config.hpp). `arm: simulated` with `skin: simulated` is sim::Simulation
 //! itself (kinematic arm + simulated skin, optionally with `depth: simulated`). Every other
@@ -63,14 +80,15 @@
 //!
 //! Operator station (`skinaid operator --config calib/stations/operator.yaml`): input device
 //! (scripted CSV, keyboard, evdev, SpaceMouse) -> hw::HybridMapping -> CommandStamped_ at
-//! `rate` with sequence numbers (starting at the wall clock in ns, so a restarted operator's
-//! numbers are always higher), send time, ttl and enable; the bare TwistStamped on
+//! `rate` with a random session id and sequence numbers from 1, send time, ttl and enable
+//! (held released until the robot's feedback names the session); the bare TwistStamped on
 //! rt/skinaid/cmd_vel; answers clock-sync requests; reads aid feedback for the haptic force and
 //! the status line (r_max, assistance, collisions, task timer, link quality).
 
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include "skinaid/core/status.hpp"
 #include "skinaid/net/station_config.hpp"
@@ -93,7 +111,24 @@ struct RobotSummary {
   double r_max = 0.0;               //!< largest r_max seen [1]
   int skin_faults = 0;              //!< hardware skin faults latched (reported events)
   Status skin_fault = Status::kOk;  //!< the last one's status (kOk: none)
+  int watchdog_stops = 0;           //!< times the watchdog stopped a stalled loop's backend
+  int overrun_stops = 0;            //!< times max_overruns consecutive overruns stopped the arm
 };
+
+//! Faults a test or `skinaid soak` injects into a running robot station at its real
+//! interfaces (RobotStation::inject_fault). Applied by the control thread at its next tick.
+enum class InjectedFault : std::uint8_t {
+  kNone = 0,
+  kLoopStall,      //!< the control loop blocks for `seconds` (inside the tick, backend idle)
+  kOverruns,       //!< the next round(seconds * control_rate) ticks each take two periods
+  kBoardSilent,    //!< emulated-boards: the emulated boards send nothing for `seconds`
+  kSerialGarbage,  //!< emulated-boards: garbage bytes replace every frame for `seconds`
+  kSi1143Nak,      //!< si1143-emulated: no sensor acknowledges its address for `seconds`
+};
+//! Short stable name ("loop_stall", "overruns", ...). Never nullptr.
+const char* to_string(InjectedFault fault) noexcept;
+//! The fault named `name` (as to_string() names it); false for an unknown name.
+bool parse_injected_fault(const std::string& name, InjectedFault& out) noexcept;
 
 //! State of one control tick, given to a TickHook (instrumentation, tests).
 struct RobotTick {
@@ -103,10 +138,11 @@ struct RobotTick {
   bool moving = false;    //!< the arm moved in this tick
   double r_max = 0.0;     //!< the aid's r_max [1]
   bool feedback = false;  //!< joint states + aid feedback were published in this tick
+  long overruns = 0;      //!< overruns since run() started (ticks > one period late)
 };
 //! Called at the end of every control tick, on the control thread (after the feedback and log
 //! writes, before the pacing sleep). A plain function pointer and a user pointer: installing it
-//! allocates nothing, and the hook must not block.
+//! allocates nothing, and the hook must not block (a test that blocks it stalls the loop).
 using RobotTickHook = void (*)(const RobotTick& tick, void* user);
 
 class RobotStation {
@@ -123,6 +159,11 @@ class RobotStation {
   double rest_time_bound() const noexcept;
   //! Install (or clear with nullptr) the per-tick hook; call before run().
   void set_tick_hook(RobotTickHook hook, void* user) noexcept;
+  //! Inject a fault (thread-safe; the control thread applies it at its next tick and prints
+  //! `robot: inject fault=<name> seconds=<s>`). A fault that the backend cannot take (e.g.
+  //! kBoardSilent without emulated boards) is reported as `robot: inject fault=... unsupported`.
+  //! A new injection replaces one that has not been applied yet.
+  void inject_fault(InjectedFault fault, double seconds) noexcept;
 
  private:
   struct Impl;

@@ -99,4 +99,36 @@ class StopRamp {
   double last_ = 0.0;  // last velocity_at() time [s]
 };
 
+//! The bound on what actually reaches the arm during a stop. The StopRamp shapes the command
+//! the aid sees; the aid then scales it (qdot_out = qdot_cmd / r_max), and when the aid
+//! relaxes (r_max falls) the sent speed could rise while the ramp falls. StopEnvelope sits
+//! after the aid (and after every other limiter), on the joint velocities sent to the arm:
+//!   no stop:      pass(v)  -- v is sent unchanged and becomes the envelope E = |v|
+//!   during stop:  limit(v) -- v is scaled by one factor s in [0, 1] (direction kept) so that
+//!                 |s v| <= E, then E = |s v|
+//! |.| is the Euclidean norm over the axes [rad/s]. So during a stop the sent speed never
+//! increases from one tick to the next, and it is 0 once the ramp's command (hence the aid's
+//! output) is 0: the ramp's stop_time_bound() still bounds the stop. Non-finite input is sent as
+//! zero (kNonFinite) and the envelope drops to 0. Allocation-free, noexcept.
+class StopEnvelope {
+ public:
+  //! axes in 1..kMaxRampAxes; throws ConfigError otherwise.
+  explicit StopEnvelope(std::size_t axes);
+
+  //! Not stopping: v passes unchanged and sets the envelope. kSizeMismatch when n != axes();
+  //! kNonFinite (v zeroed, envelope 0) for a non-finite entry.
+  Status pass(double* v, std::size_t n) noexcept;
+  //! Stopping: scale v so its speed does not exceed the envelope, which follows it down.
+  Status limit(double* v, std::size_t n) noexcept;
+  //! At rest (e.g. after a fault or the watchdog zeroed the arm): envelope 0.
+  void reset() noexcept { envelope_ = 0.0; }
+
+  double envelope() const noexcept { return envelope_; }  //!< E [rad/s]
+  std::size_t axes() const noexcept { return axes_; }
+
+ private:
+  std::size_t axes_;
+  double envelope_ = 0.0;
+};
+
 }  // namespace skinaid::net

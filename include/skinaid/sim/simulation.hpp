@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "skinaid/aid/controller.hpp"
+#include "skinaid/aid/output_stage.hpp"
 #include "skinaid/core/run_log.hpp"
 #include "skinaid/perception/camera.hpp"
 #include "skinaid/sim/geometry.hpp"
@@ -164,6 +165,9 @@ class Simulation {
   void set_q(const Eigen::VectorXd& q);
   const Eigen::VectorXd& q() const noexcept { return q_; }
   aid::AidController& aid() noexcept { return *aid_; }
+  //! A last stage on the joint velocities of every step() before they are integrated (e.g. the
+  //! robot station's stop envelope); nullptr (default) for none. Not owned.
+  void set_output_stage(aid::OutputStage* stage) noexcept { output_ = stage; }
   SkinSimulator& skin() noexcept { return *skin_; }
   const SceneGeometry& geometry() const noexcept { return *geometry_; }
 
@@ -237,6 +241,7 @@ class Simulation {
   std::unique_ptr<SceneGeometry> geometry_;
   std::unique_ptr<SkinSimulator> skin_;
   std::unique_ptr<aid::AidController> aid_;
+  aid::OutputStage* output_ = nullptr;
   model::Data data_;
   Eigen::VectorXd q_;
   // Per-tick state, sized at construction.
