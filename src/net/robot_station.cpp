@@ -824,11 +824,12 @@ struct RobotStation::Impl {
     }
     events.printf("robot: inject fault=%s seconds=%.3f t=%.3f\n", to_string(f), secs, t_rel);
   }
-  // An injected overrun: the tick busy-waits until two periods after its start.
+  // An injected overrun: the tick busy-waits until three periods after its start (so that it
+  // starts the next one more than a period late).
   void injected_slow_tick(std::int64_t tick_start_ns) noexcept {
     if (overrun_ticks <= 0) return;
     --overrun_ticks;
-    const auto until = tick_start_ns + static_cast<std::int64_t>(2e9 / p.control_rate);
+    const auto until = tick_start_ns + static_cast<std::int64_t>(3e9 / p.control_rate);
     while (mono_ns() < until) {
     }
   }
@@ -959,11 +960,12 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
     (void)s.log->write_row(r, i);
   };
   for (long k = 0; !stop.load(std::memory_order_relaxed); ++k) {
+    // Injected faults first: an injected stall holds the loop before this tick's stamp.
+    s.injected_faults(s.clock.now(), s.clock.now() - t_start);
     const double now = s.clock.now();
     const std::int64_t tick_ns = Impl::mono_ns();
     s.last_tick_ns.store(tick_ns, std::memory_order_relaxed);
     if (s.p.duration > 0 && now - t_start >= s.p.duration) break;
-    s.injected_faults(now, now - t_start);
     // 0. the watchdog stopped the backend while the loop was stalled: a fault (resume needs a
     // fresh enable press), the ramp and envelope start from rest
     if (s.watchdog_tripped.exchange(false)) {

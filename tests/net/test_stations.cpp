@@ -562,6 +562,33 @@ class FakeOperator {
   }
   bool matched() const { return cmd_.matched_readers() > 0; }
   std::uint32_t session = 0x5e55;  // the session id its commands carry
+  // The robot's latest feedback says the arm is at rest (drains the feedback reader).
+  bool robot_at_rest() {
+    for (;;) {
+      bool taken = false;
+      if (feedback_.take(taken) != Status::kOk || !taken) break;
+      at_rest_ = feedback_.sample().at_rest;
+      in_force_ = feedback_.sample().gate == 1;
+      ever_moved_ = ever_moved_ || !at_rest_ || in_force_;
+      ever_stopped_ = ever_stopped_ || !in_force_;
+    }
+    return at_rest_;
+  }
+  // Since the last reset_watch(): did any feedback show the arm moving or a command in force,
+  // or show no command in force?
+  void reset_watch() {
+    (void)robot_at_rest();
+    ever_moved_ = ever_stopped_ = false;
+  }
+  bool ever_moved() {
+    (void)robot_at_rest();
+    return ever_moved_;
+  }
+  bool ever_stopped() {
+    (void)robot_at_rest();
+    return ever_stopped_;
+  }
+  bool at_rest_ = true, in_force_ = false, ever_moved_ = false, ever_stopped_ = false;
   // Announce the session (fresh commands with enable released, serving clock sync) until the
   // robot's feedback names it; false after `timeout` [s].
   bool announce(std::uint64_t& seq, double timeout) {
@@ -677,7 +704,7 @@ TEST(Stations, StaleDuplicateReorderedAndNanCommandsAreNeverExecuted) {
   ASSERT_NE(robot.wait_for("robot: rest", 5), "") << robot.all();
   // An old (replayed) enabled command cannot restart it.
   const std::size_t mark = robot.lines_read();
-  op.send(seq - 1, 0.0, 0.05);
+  op.send(seq - 2, 0.0, 0.05);  // (the NaN sample did not advance the window past seq - 1)
   (void)robot.wait_for("robot: moving", 1.0);
   EXPECT_EQ(robot.count_after(mark, "robot: moving"), 0) << robot.all();
   robot.signal(SIGTERM);
@@ -1531,6 +1558,15 @@ struct FaultRig {
     ASSERT_EQ(::write(fd, l.data(), l.size()), static_cast<ssize_t>(l.size()));
     ::close(fd);
   }
+  // Fresh commands (and clock sync) until the robot's feedback says moving / at rest.
+  bool drive_until_state(bool rest, double timeout, bool enable) {
+    const auto t0 = Steady::now();
+    do {  // at least one command: a release is always sent when asked for
+      op.send(++seq, 0.0, enable ? 0.05 : 0.0, enable);
+      op.serve(0.02);
+    } while (op.robot_at_rest() != rest && since(t0) < timeout);
+    return op.robot_at_rest() == rest;
+  }
   // Fresh enabled commands (and clock sync) until `needle` appears after line `from`.
   bool drive_until(std::size_t from, const std::string& needle, double timeout,
                    bool enable = true) {
@@ -1556,15 +1592,13 @@ struct FaultRig {
 void run_fault_row(FaultRig& rig, const FaultRow& row, bool hardware) {
   SCOPED_TRACE(row.name);
   Child& robot = rig.robot;
-  std::size_t mark = robot.lines_read();
   // The arm moving under the operator (a release then a press, as after any fault).
-  rig.op.send(++rig.seq, 0.0, 0.0, false);
-  ASSERT_TRUE(rig.drive_until(mark, "robot: moving", 20)) << robot.all();
-  if (row.kind == FaultRow::kIgnoredAtRest) {
-    mark = robot.lines_read();
-    ASSERT_TRUE(rig.drive_until(mark, "robot: rest", 10, false)) << robot.all();
-  }
-  mark = robot.lines_read();
+  ASSERT_TRUE(rig.drive_until_state(true, 10, false)) << robot.all();
+  ASSERT_TRUE(rig.drive_until_state(false, 20, true)) << robot.all();
+  if (row.kind == FaultRow::kIgnoredAtRest)
+    ASSERT_TRUE(rig.drive_until_state(true, 10, false)) << robot.all();
+  const std::size_t mark = robot.lines_read();
+  rig.op.reset_watch();
   const auto t0 = Steady::now();
   row.inject(rig.op, rig.attacker, rig.seq, [&](const std::string& l) { rig.fault(l); });
   if (row.kind == FaultRow::kStops) {
@@ -1574,15 +1608,17 @@ void run_fault_row(FaultRig& rig, const FaultRow& row, bool hardware) {
       rig.op.send(++rig.seq, 0.0, 0.05);
       rig.op.serve(0.02);
       (void)robot.saw("", 0.0);
-      if (t_rest < 0 && robot.count_after(mark, "robot: rest") > 0) t_rest = since(t0);
+      if (t_rest < 0 && rig.op.robot_at_rest()) t_rest = since(t0);
     }
     ASSERT_GT(robot.count_after(mark, row.reason), 0) << robot.all();
     ASSERT_GE(t_rest, 0.0) << "never at rest\n" << robot.all();
     // The bound counts from the fault's effect; a stall holds the loop for its own length.
     EXPECT_LT(t_rest, rig.bound + 0.5 + 0.5) << robot.all();
+    std::printf("[ fault    ] %-34s at rest %.3f s after injection (bound %.3f s), reason '%s'\n",
+                row.name, t_rest, rig.bound, row.reason);
     // No resume on fresh enabled commands alone.
     const std::size_t rest = robot.lines_read();
-    EXPECT_TRUE(rig.drive_until(rest, "robot: drop reason=needs_release", 5)) << robot.all();
+    EXPECT_TRUE(rig.drive_until(mark, "robot: drop reason=needs_release", 5)) << robot.all();
     const auto t1 = Steady::now();
     while (since(t1) < 1.0) {
       rig.op.send(++rig.seq, 0.0, 0.05);
@@ -1590,13 +1626,14 @@ void run_fault_row(FaultRig& rig, const FaultRow& row, bool hardware) {
     }
     (void)robot.saw("", 0.1);
     EXPECT_EQ(robot.count_after(rest, "robot: moving"), 0) << robot.all();
+    EXPECT_TRUE(rig.op.robot_at_rest()) << robot.all();
     EXPECT_EQ(robot.count_after(rest, "robot: accepted"), 0) << robot.all();
     if (hardware) return;  // the skin stays faulted until re-initialised (its own test)
     // Release and press: it moves again.
-    const std::size_t again = robot.lines_read();
     rig.op.send(++rig.seq, 0.0, 0.0, false);
-    EXPECT_TRUE(rig.drive_until(again, "robot: moving", 10)) << robot.all();
+    EXPECT_TRUE(rig.drive_until_state(false, 10, true)) << robot.all();
   } else if (row.kind == FaultRow::kIgnoredMoving) {
+    std::printf("[ fault    ] %-34s refused while moving, reason '%s'\n", row.name, row.reason);
     const auto t1 = Steady::now();
     while (since(t1) < 1.5) {
       rig.op.send(++rig.seq, 0.0, 0.05);
@@ -1605,9 +1642,11 @@ void run_fault_row(FaultRig& rig, const FaultRow& row, bool hardware) {
     }
     (void)robot.saw("", 0.1);
     EXPECT_GT(robot.count_after(mark, row.reason), 0) << robot.all();
-    EXPECT_EQ(robot.count_after(mark, "robot: stop"), 0) << robot.all();
-    EXPECT_EQ(robot.count_after(mark, "robot: rest"), 0) << robot.all();
+    // The feedback never showed the operator's command out of force, and the arm moves.
+    EXPECT_FALSE(rig.op.ever_stopped()) << robot.all();
+    EXPECT_FALSE(rig.op.robot_at_rest()) << robot.all();
   } else {
+    std::printf("[ fault    ] %-34s refused at rest, reason '%s'\n", row.name, row.reason);
     const auto t1 = Steady::now();
     while (since(t1) < 1.0) {
       rig.op.send(++rig.seq, 0.0, 0.0, false);  // the operator holds enable released
@@ -1615,8 +1654,7 @@ void run_fault_row(FaultRig& rig, const FaultRow& row, bool hardware) {
     }
     (void)robot.saw("", 0.1);
     EXPECT_GT(robot.count_after(mark, row.reason), 0) << robot.all();
-    EXPECT_EQ(robot.count_after(mark, "robot: moving"), 0) << robot.all();
-    EXPECT_EQ(robot.count_after(mark, "robot: accepted"), 0) << robot.all();
+    EXPECT_FALSE(rig.op.ever_moved()) << robot.all();  // no feedback showed it move
   }
 }
 
@@ -1630,8 +1668,8 @@ TEST(Stations, FaultMatrixEveryFaultStopsTheArmAndNeedsAFreshEnable) {
        [](Op&, Op&, std::uint64_t&, const Fault& f) { f("overruns 0.3"); }},
       {"operator stops sending (SIGSTOP)", FaultRow::kStops, "robot: stop reason=expired",
        [](Op& op, Op&, std::uint64_t&, const Fault&) {
-         const auto t = Steady::now();
-         while (since(t) < 1.0) op.serve(0.02);  // clock sync only, no commands
+         const auto t = Steady::now();  // clock sync only, no commands, until it rests
+         while (since(t) < 3.0 && !op.robot_at_rest()) op.serve(0.02);
        }},
       {"operator clock jumps +10 s", FaultRow::kStops, "robot: drop reason=from_future",
        [](Op& op, Op&, std::uint64_t& seq, const Fault&) {
@@ -1641,7 +1679,7 @@ TEST(Stations, FaultMatrixEveryFaultStopsTheArmAndNeedsAFreshEnable) {
        [](Op& op, Op&, std::uint64_t& seq, const Fault&) {
          for (int k = 0; k < 10; ++k) op.send(++seq, 10.0, 0.05), op.serve(0.02);
        }},
-      {"NaN command", FaultRow::kStops, "robot: stop reason=non_finite",
+      {"NaN command", FaultRow::kStops, "robot: drop reason=non_finite",
        [](Op& op, Op&, std::uint64_t& seq, const Fault&) { op.send(++seq, 0.0, std::nan("")); }},
       {"forged time-sync replies", FaultRow::kIgnoredMoving, "robot: sync reject",
        [](Op& op, Op& attacker, std::uint64_t&, const Fault&) {

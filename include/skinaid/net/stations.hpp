@@ -120,7 +120,7 @@ struct RobotSummary {
 enum class InjectedFault : std::uint8_t {
   kNone = 0,
   kLoopStall,      //!< the control loop blocks for `seconds` (inside the tick, backend idle)
-  kOverruns,       //!< the next round(seconds * control_rate) ticks each take two periods
+  kOverruns,       //!< the next round(seconds * control_rate) ticks each take three periods
   kBoardSilent,    //!< emulated-boards: the emulated boards send nothing for `seconds`
   kSerialGarbage,  //!< emulated-boards: garbage bytes replace every frame for `seconds`
   kSi1143Nak,      //!< si1143-emulated: no sensor acknowledges its address for `seconds`
