@@ -3,6 +3,8 @@
 #include <cstdlib>
 #include <memory>
 #include <new>
+#include <stdexcept>
+#include <vector>
 
 #include "commands.hpp"
 #include "skinaid/net/soak.hpp"
@@ -79,6 +81,13 @@ void add_soak_command(CLI::App& app) {
   soak->callback([a] {
     net::SoakParams p = a->p;
     p.thread_allocations = &thread_allocations;
+    {  // the counter must be live, or "0 allocations" would prove nothing
+      const std::uint64_t before = thread_allocations();
+      auto* volatile probe = new std::vector<int>(8);
+      delete probe;
+      if (thread_allocations() == before)
+        throw std::runtime_error("soak: the allocation counter is not counting");
+    }
     net::SoakSummary s;
     if (a->simulated_hours > 0.0) {
       p.hours = a->simulated_hours;

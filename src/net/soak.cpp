@@ -191,6 +191,11 @@ SoakSummary run_simulated_soak(const SoakParams& sp, std::FILE* out) {
   bool attack_pending = false;  // the fault's sample goes with the next operator command
   std::uint64_t loop_allocs = 0;
   bool measuring = false;
+  // Samples the gate refused without a stop (the attacks' verdicts).
+  const auto refusals = [&gate]() {
+    return gate.count(GateReason::kSequenceJump) + gate.count(GateReason::kReordered) +
+           gate.count(GateReason::kDuplicate) + gate.count(GateReason::kWrongSession);
+  };
   const auto allocations = [&]() -> std::uint64_t {
     return sp.thread_allocations != nullptr ? sp.thread_allocations() : 0;
   };
@@ -216,11 +221,7 @@ SoakSummary run_simulated_soak(const SoakParams& sp, std::FILE* out) {
         if (!f.stops) check_at = now + 1.0;
         rest_seen = -1.0;
         attack_pending = true;
-        counts_before = active == kJump        ? gate.count(GateReason::kSequenceJump)
-                        : active == kReplay    ? gate.count(GateReason::kReordered)
-                        : active == kDuplicate ? gate.count(GateReason::kDuplicate)
-                        : active == kHijack    ? gate.count(GateReason::kWrongSession)
-                                               : 0;
+        counts_before = refusals();
         if (active == kRestart) {
           session += 1;
           seq = 0;
@@ -285,24 +286,26 @@ SoakSummary run_simulated_soak(const SoakParams& sp, std::FILE* out) {
       SoakFault& f = sum.faults[fault_index];
       if (f.stops && !moving && rest_seen < 0) rest_seen = now;
       if (now >= check_at) {
-        if (f.stops) {
+        if (active == kRestart) {
+          // The old session's commands ran out and the arm came to rest; the new session
+          // (announced with enable released) was adopted.
+          f.handled = rest_seen >= 0 && gate.session() == session;
+          f.to_rest = rest_seen - f.t;
+          if (!f.handled) f.note = "no rest, or the new session was not adopted";
+        } else if (f.stops) {
           f.handled = !moving && rest_seen >= 0;
           f.to_rest = rest_seen - f.t;
           if (!f.handled) f.note = "still moving " + std::to_string(now - f.t) + " s after";
         } else {
-          const std::uint64_t after = active == kJump     ? gate.count(GateReason::kSequenceJump)
-                                      : active == kReplay ? gate.count(GateReason::kReordered)
-                                      : active == kDuplicate
-                                          ? gate.count(GateReason::kDuplicate)
-                                          : gate.count(GateReason::kWrongSession);
-          f.handled = after > counts_before && gate.session() == session && moving;
+          f.handled = refusals() > counts_before && gate.session() == session && moving;
           if (!f.handled) f.note = "not refused, or the arm stopped";
         }
         active = -1;
       }
     }
-    if (measuring && c != nullptr && c->session != session && !gate.latched()) {
-      // A foreign session's command in force: never allowed.
+    if (c != nullptr && c->session > session) {
+      // A foreign session's command (the attack's, session + 1000) in force: never allowed.
+      // (The previous session's commands may still run out after an operator restart.)
       SoakFault bad;
       bad.t = now;
       bad.kind = "foreign_command_in_force";
@@ -315,6 +318,7 @@ SoakSummary run_simulated_soak(const SoakParams& sp, std::FILE* out) {
       report_line(out, now, sum.ticks, rss, loop_allocs, 0, sum.faults, " clock=simulated");
     }
   }
+  if (active >= 0) sum.faults.erase(sum.faults.begin() + static_cast<std::ptrdiff_t>(fault_index));
   sum.duration = static_cast<double>(ticks) * dt;
   sum.loop_allocations = loop_allocs;
   sum.rss_last_kb = resident_kb();
