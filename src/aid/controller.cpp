@@ -152,13 +152,23 @@ Status AidController::step(const AidInput& in, AidResult& out) noexcept {
     const auto p = p_.segment(prox_offset_[l], net.m());
     net.evaluate(c, p);
     if (learning_) net.learn(p, in.dt);
+    if (!net.e().allFinite()) {
+      stop(out);
+      return Status::kNonFinite;
+    }
     // 5. proximity ratios: the link frame's twist under qdot_cmd, in the link frame.
     const int ml = chain_link_[l];
     model::Vector6 tw;
     model::point_velocity(model_, data_, ml, Eigen::Vector3d::Zero(), out.qdot_cmd, tw);
     const Eigen::Matrix3d Rt = data_.bMl[static_cast<std::size_t>(ml)].linear().transpose();
     int best = -1;
-    ratios_[l].evaluate(Rt * tw.head<3>(), Rt * tw.tail<3>(), net.e(), params_.ratio, best);
+    // A non-finite ratio (or twist) stops the arm: skipping it in the maximum would let the
+    // motion continue as if the sensor saw nothing.
+    if (!tw.allFinite() || ratios_[l].evaluate(Rt * tw.head<3>(), Rt * tw.tail<3>(), net.e(),
+                                               params_.ratio, best) != Status::kOk) {
+      stop(out);
+      return Status::kNonFinite;
+    }
     if (params_.ttc.enabled) {
       for (int k = 0; k < net.q(); ++k) {
         const int j = colocated_[static_cast<std::size_t>(vbase + k)];
@@ -170,7 +180,10 @@ Status AidController::step(const AidInput& in, AidResult& out) noexcept {
         }
         ttc_distance_[k] = dist;
       }
-      ratios_[l].apply_ttc(ttc_distance_.head(net.q()), params_.ttc, best);
+      if (ratios_[l].apply_ttc(ttc_distance_.head(net.q()), params_.ttc, best) != Status::kOk) {
+        stop(out);
+        return Status::kNonFinite;
+      }
     }
     vbase += net.q();
     const double lr = best >= 0 ? ratios_[l].r()[best] : kNegInf;

@@ -2,13 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace skinaid::aid {
 
 Status limit_global(const Eigen::Ref<const Eigen::VectorXd>& qdot, double r_max,
                     Eigen::Ref<Eigen::VectorXd> out) noexcept {
   if (out.size() != qdot.size()) return Status::kSizeMismatch;
-  if (std::isnan(r_max) || !qdot.allFinite()) {
+  // +inf would silently give qdot / inf = 0 with kOk; it is a fault like NaN, not a ratio.
+  if (std::isnan(r_max) || r_max == std::numeric_limits<double>::infinity() || !qdot.allFinite()) {
     out.setZero();
     return Status::kNonFinite;
   }
@@ -28,7 +30,9 @@ Status limit_per_link(const model::Model& model, const Eigen::Ref<const Eigen::V
   if (qdot.size() != n || out.size() != n || link_ratio.size() != links) {
     return Status::kSizeMismatch;
   }
-  if (!qdot.allFinite() || link_ratio.hasNaN()) {
+  // -inf marks a link without sensors; NaN and +inf are faults.
+  if (!qdot.allFinite() || link_ratio.hasNaN() ||
+      (link_ratio.array() == std::numeric_limits<double>::infinity()).any()) {
     out.setZero();
     return Status::kNonFinite;
   }

@@ -28,6 +28,10 @@ Status LinkRatios::evaluate(const Eigen::Vector3d& v_link, const Eigen::Vector3d
     const Eigen::Vector3d v = v_link + w_link.cross(pos_.col(k));
     proj_[k] = v.dot(dir_.col(k));
     r_[k] = proximity_ratio(params.alpha, params.beta, proj_[k], e[k]);
+    if (!std::isfinite(r_[k])) {
+      best = static_cast<int>(k);  // a NaN never wins a comparison: stop instead of skipping it
+      return Status::kNonFinite;
+    }
     if (r_[k] > top) {
       top = r_[k];
       best = static_cast<int>(k);
@@ -36,8 +40,8 @@ Status LinkRatios::evaluate(const Eigen::Vector3d& v_link, const Eigen::Vector3d
   return Status::kOk;
 }
 
-void LinkRatios::apply_ttc(const Eigen::Ref<const Eigen::VectorXd>& distance, const TtcParams& ttc,
-                           int& best) noexcept {
+Status LinkRatios::apply_ttc(const Eigen::Ref<const Eigen::VectorXd>& distance,
+                             const TtcParams& ttc, int& best) noexcept {
   best = -1;
   double top = -std::numeric_limits<double>::infinity();
   for (Eigen::Index k = 0; k < r_.size(); ++k) {
@@ -47,11 +51,16 @@ void LinkRatios::apply_ttc(const Eigen::Ref<const Eigen::VectorXd>& distance, co
       const double ttc_k = distance[k] / proj_[k];
       r_[k] *= std::max(1.0, ttc_k > 0.0 ? ttc.tau_ref / ttc_k : 1e9);
     }
+    if (!std::isfinite(r_[k])) {
+      best = static_cast<int>(k);
+      return Status::kNonFinite;
+    }
     if (r_[k] > top) {
       top = r_[k];
       best = static_cast<int>(k);
     }
   }
+  return Status::kOk;
 }
 
 }  // namespace skinaid::aid

@@ -190,6 +190,33 @@ TEST(AidController, NonFiniteInputsStopSafely) {
   EXPECT_GT(r.qdot_out.norm(), 0.0);
 }
 
+TEST(AidController, NonFiniteRatioStopsTheArm) {
+  // Finite inputs whose ratio is not: a taxel force so large that c = taxel_scale * force
+  // overflows to +inf, so o_k = inf, e_k = 0 and r_k = (alpha + beta proj) / 0 (NaN where
+  // proj = 0, inf where closing). The controller must stop, not skip it or divide by inf.
+  for (LimiterMode mode : {LimiterMode::kGlobal, LimiterMode::kPerLink}) {
+    Rig rig("exp1", mode);
+    rig.aid->set_learning(false);
+    const auto targets = skin::closest_virtual(rig.layout.links[2]);
+    int offset = 0;
+    for (int l = 0; l < 2; ++l)
+      offset += static_cast<int>(rig.layout.links[static_cast<std::size_t>(l)].taxels.size());
+    const auto hit = std::find(targets.begin(), targets.end(), 0) - targets.begin();
+    rig.taxels[offset + static_cast<int>(hit)] = 1e305;  // finite, passes the input check
+    ASSERT_TRUE(rig.taxels.allFinite());
+    for (double speed : {0.0, 0.05}) {
+      const Eigen::VectorXd cmd = rig.towards(2, 0, speed);
+      AidResult r = rig.aid->make_result();
+      AidInput in{rig.q, model::Vector6::Zero(), rig.taxels, rig.prox};
+      in.joint_command = &cmd;
+      r.qdot_out.setConstant(1.0);
+      EXPECT_EQ(rig.aid->step(in, r), Status::kNonFinite) << to_string(mode) << " " << speed;
+      EXPECT_TRUE(r.stopped) << to_string(mode) << " " << speed;
+      EXPECT_EQ(r.qdot_out.norm(), 0.0) << to_string(mode) << " " << speed;
+    }
+  }
+}
+
 TEST(AidController, PerLinkModeLeavesDistalJointsAlone) {
   Rig rig("exp1", LimiterMode::kPerLink);
   rig.aid->set_learning(false);

@@ -67,3 +67,25 @@ TEST(Limiter, PerLinkLimitsOnlyTheJointsMovingThatLink) {
   EXPECT_EQ(limit_per_link(m, qd, ratio, out), Status::kNonFinite);
   EXPECT_EQ(out.norm(), 0.0);
 }
+
+TEST(Limiter, InfiniteRatioIsAFaultNotAZeroVelocityWithOk) {
+  const double inf = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd qd(3), out(3);
+  qd << 0.3, -0.1, 0.05;
+  out.setConstant(1.0);
+  EXPECT_EQ(limit_global(qd, inf, out), Status::kNonFinite);
+  EXPECT_EQ(out.norm(), 0.0);
+  // -inf (no virtual sensor anywhere) is a ratio below one: pass through.
+  EXPECT_EQ(limit_global(qd, -inf, out), Status::kOk);
+  EXPECT_EQ(out, qd);
+  const model::Model m =
+      model::load_urdf_file(skinaid::testing::calib("robots/asibot5.urdf"), {"", "tcp"});
+  Eigen::VectorXd q5(5), o5(5);
+  q5 << 0.1, 0.2, 0.3, 0.4, 0.5;
+  Eigen::VectorXd ratio =
+      Eigen::VectorXd::Constant(static_cast<Eigen::Index>(m.links().size()), -inf);
+  ratio[m.link_index("link2")] = inf;
+  o5.setConstant(1.0);
+  EXPECT_EQ(limit_per_link(m, q5, ratio, o5), Status::kNonFinite);
+  EXPECT_EQ(o5.norm(), 0.0);
+}

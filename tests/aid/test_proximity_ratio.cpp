@@ -51,3 +51,26 @@ TEST(ProximityRatio, TtcNeverSlowsMotionAwayAndAmplifiesShortTimes) {
   EXPECT_DOUBLE_EQ(lr.r()[0], alg1 * 2.0);
   EXPECT_DOUBLE_EQ(lr.r()[1], alg1);  // nothing measured: Algorithm 1 kept
 }
+
+TEST(ProximityRatio, NonFiniteRatioStopsInsteadOfBeingSkipped) {
+  // e_k = 0 (an infinite network output) with no motion along d_k gives 0 / 0 = NaN; a NaN
+  // never wins a `>` comparison, so the maximum used to skip it and report the other sensor.
+  LinkRatios lr(skinaid::testing::two_by_two());
+  RatioParams p;
+  p.beta = 10.0;
+  int best = -2;
+  EXPECT_EQ(lr.evaluate({0, 0, 0}, {0, 0, 0}, Eigen::Vector2d(0.0, 0.5), p, best),
+            Status::kNonFinite);
+  EXPECT_EQ(best, 0);  // the offending sensor
+  // e_k = 0 while closing: +inf is not a usable ratio either.
+  EXPECT_EQ(lr.evaluate({0.1, 0, 0}, {0, 0, 0}, Eigen::Vector2d(0.5, 0.0), p, best),
+            Status::kNonFinite);
+  EXPECT_EQ(best, 1);
+  // Extension B on a non-finite ratio reports it too.
+  TtcParams ttc;
+  ttc.enabled = true;
+  EXPECT_EQ(lr.apply_ttc(Eigen::Vector2d(0.05, 0.05), ttc, best), Status::kNonFinite);
+  // Finite again: kOk.
+  EXPECT_EQ(lr.evaluate({0.1, 0, 0}, {0, 0, 0}, Eigen::Vector2d(0.5, 0.5), p, best), Status::kOk);
+  EXPECT_EQ(lr.apply_ttc(Eigen::Vector2d(0.05, 0.05), ttc, best), Status::kOk);
+}

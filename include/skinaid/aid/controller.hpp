@@ -14,6 +14,8 @@
 //!     optional extension B (time to collision); r_max per link and overall;
 //!  6. limiter: qdot_out = qdot_cmd / r_max when r_max > 1 (or extension A, per link);
 //!  7. feedback: haptic forces (eq. 1, 2, 6) for the stylus displacement, audio cue state.
+//! A non-finite intermediate (network output, ratio or twist) stops the arm like a non-finite
+//! input: qdot_out = 0, Status::kNonFinite, AidResult::stopped.
 //! step() allocates nothing and never throws.
 //!
 //! Signal order: taxels and proximity sensors are concatenated over the layout's links in
@@ -68,7 +70,7 @@ struct AidResult {
   HapticForce force;           //!< F_spring, F_prox, F_tot
   CueState cue;                //!< audio cue after this tick's update
   Status inverse_status = Status::kOk;  //!< kJointLimit when the inverse clamped joints
-  bool stopped = false;                 //!< inputs rejected: qdot_out is zero
+  bool stopped = false;  //!< inputs rejected or a non-finite intermediate: qdot_out is zero
 };
 
 class AidController {

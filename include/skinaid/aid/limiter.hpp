@@ -12,7 +12,8 @@
 namespace skinaid::aid {
 
 //! Paper mode: out = qdot / r_max if r_max > 1, else out = qdot (copied exactly). The direction
-//! of qdot is preserved. kNonFinite (out zeroed) for a NaN ratio or velocity.
+//! of qdot is preserved. kNonFinite (out zeroed) for a NaN or +inf ratio or a non-finite
+//! velocity.
 Status limit_global(const Eigen::Ref<const Eigen::VectorXd>& qdot, double r_max,
                     Eigen::Ref<Eigen::VectorXd> out) noexcept;
 
@@ -21,7 +22,8 @@ Status limit_global(const Eigen::Ref<const Eigen::VectorXd>& qdot, double r_max,
 //! where dof j moves link l when its joint lies between the base and l. A ratio on the
 //! shoulder therefore limits only the shoulder joints; wrist joints keep the operator's speed.
 //! A ratio on the gripper limits every joint (all of them move it). The Cartesian direction
-//! is not preserved when the scales differ.
+//! is not preserved when the scales differ. kNonFinite (out zeroed) for a NaN or +inf ratio or
+//! a non-finite velocity.
 Status limit_per_link(const model::Model& model, const Eigen::Ref<const Eigen::VectorXd>& qdot,
                       const Eigen::Ref<const Eigen::VectorXd>& link_ratio,
                       Eigen::Ref<Eigen::VectorXd> out) noexcept;

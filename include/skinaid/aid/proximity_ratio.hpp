@@ -29,14 +29,17 @@ class LinkRatios {
   //! v_link, w_link: linear velocity of the link frame origin [m/s] and angular velocity
   //! [rad/s], both expressed in the link frame. e: the link network's e_k (size q).
   //! Fills proj() and r(); returns the index of the largest ratio in `best` (-1 if q == 0).
+  //! kNonFinite when a ratio is NaN or infinite (e.g. e_k = 0 from an overflowing network
+  //! output): `best` is then that sensor and the caller must stop, never skip it.
   Status evaluate(const Eigen::Vector3d& v_link, const Eigen::Vector3d& w_link,
                   const Eigen::Ref<const Eigen::VectorXd>& e, const RatioParams& params,
                   int& best) noexcept;
 
   //! Extension B (see TtcParams): rescale r_k by the measured time to collision.
   //! distance_k [m] per virtual sensor (+inf or NaN: nothing measured). Call after evaluate().
-  void apply_ttc(const Eigen::Ref<const Eigen::VectorXd>& distance, const TtcParams& ttc,
-                 int& best) noexcept;
+  //! kNonFinite (best = that sensor) when a rescaled ratio is NaN or infinite.
+  Status apply_ttc(const Eigen::Ref<const Eigen::VectorXd>& distance, const TtcParams& ttc,
+                   int& best) noexcept;
 
   const Eigen::VectorXd& proj() const noexcept { return proj_; }  //!< v_k . d_k [m/s]
   const Eigen::VectorXd& r() const noexcept { return r_; }        //!< r_k [1]
