@@ -221,7 +221,9 @@ WeightSet AidController::weights(const std::string& scenario) const {
 }
 
 void AidController::set_weights(const WeightSet& set) {
-  check_compatible(set, layout_).throw_if_any("cannot use weight set '" + set.scenario + "'");
+  Diagnostics d = check_compatible(set, layout_);
+  d.append(check_weights(set, params_.learning.w_max));
+  d.throw_if_any("cannot use weight set '" + set.scenario + "'");
   for (std::size_t l = 0; l < nets_.size(); ++l) nets_[l].set_weights(set.links[l].w);
 }
 

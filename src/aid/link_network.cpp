@@ -134,6 +134,10 @@ void LinkNetwork::set_weights(const Eigen::MatrixXd& w) {
       if (!std::isfinite(v) || v < 0.0) {
         d.add(SourceLoc{}, "weight (" + std::to_string(k) + ", " + std::to_string(j) +
                                ") must be finite and >= 0, got " + std::to_string(v));
+      } else if (!within_weight_cap(v, learning_.w_max)) {
+        d.add(SourceLoc{}, "weight (" + std::to_string(k) + ", " + std::to_string(j) +
+                               ") = " + std::to_string(v) +
+                               " exceeds learning.w_max = " + std::to_string(learning_.w_max));
       } else if (v != 0.0 && !mask_(k, j)) {
         d.add(SourceLoc{}, "weight (" + std::to_string(k) + ", " + std::to_string(j) +
                                ") connects a pair the connectivity rule excludes");

@@ -1,5 +1,6 @@
 #include "skinaid/aid/weight_set.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -74,6 +75,47 @@ Diagnostics check_compatible(const WeightSet& set, const skin::SkinLayout& layou
 }
 
 namespace {
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+}  // namespace
+
+Diagnostics check_weights(const WeightSet& set, double w_max) {
+  Diagnostics d;
+  const SourceLoc fallback{"weight set '" + set.scenario + "'", 0, 0};
+  for (const LinkWeights& lw : set.links) {
+    for (Eigen::Index k = 0; k < lw.w.rows(); ++k) {
+      for (Eigen::Index j = 0; j < lw.w.cols(); ++j) {
+        const double v = lw.w(k, j);
+        const bool bad_value = !std::isfinite(v) || v < 0.0;
+        if (!bad_value && within_weight_cap(v, w_max)) continue;
+        SourceLoc at = fallback;
+        for (const WeightOrigin& o : lw.origins) {
+          if (o.k == k && o.j == j) at = o.loc;
+        }
+        auto id = [](const std::vector<std::string>& ids, Eigen::Index i) {
+          return i < static_cast<Eigen::Index>(ids.size())
+                     ? "'" + ids[static_cast<std::size_t>(i)] + "'"
+                     : std::string("?");
+        };
+        const std::string entry = "link '" + lw.link + "': weight [" + std::to_string(k) + ", " +
+                                  std::to_string(j) + "] (virtual " + id(lw.virtual_ids, k) +
+                                  " <- proximity " + id(lw.proximity_ids, j) + ") = " + num(v);
+        if (bad_value) {
+          d.add(at, entry + " must be finite and >= 0");
+        } else {
+          d.add(at, entry + " exceeds the aid's weight cap learning.w_max = " + num(w_max) +
+                        " (weights are never learned above it)");
+        }
+      }
+    }
+  }
+  return d;
+}
+
+namespace {
 std::string list(const std::vector<std::string>& v) {
   std::string s = "[";
   for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + yaml_quote(v[i]);
@@ -101,7 +143,12 @@ void save_weight_set(const WeightSet& set, const std::string& path) {
     std::snprintf(buf, sizeof buf, "%.17g", set.learning.epsilon);
     out << ", epsilon: " << buf;
     std::snprintf(buf, sizeof buf, "%.17g", set.learning.reference_dt);
-    out << ", reference_dt: " << buf << "}\nlinks:\n";
+    out << ", reference_dt: " << buf;
+    if (std::isfinite(set.learning.w_max)) {
+      std::snprintf(buf, sizeof buf, "%.17g", set.learning.w_max);
+      out << ", w_max: " << buf;
+    }
+    out << "}\nlinks:\n";
     for (const LinkWeights& lw : set.links) {
       out << "  - link: " << yaml_quote(lw.link) << "\n    virtual: " << list(lw.virtual_ids)
           << "\n    proximity: " << list(lw.proximity_ids) << "\n    weights:";
@@ -156,6 +203,9 @@ WeightSet load_weight_set(const std::string& path) {
     r.read_optional(l, "eta", "learning", s.learning.eta);
     r.read_optional(l, "epsilon", "learning", s.learning.epsilon);
     r.read_optional(l, "reference_dt", "learning", s.learning.reference_dt);
+    if (r.read_optional(l, "w_max", "learning", s.learning.w_max) && !(s.learning.w_max > 0.0)) {
+      r.error(l["w_max"], "learning", "w_max must be > 0, got " + num(s.learning.w_max));
+    }
   }
   const YAML::Node links = root["links"];
   if (!links) {
@@ -203,13 +253,27 @@ WeightSet load_weight_set(const std::string& path) {
             r.error(e[2], ctx, "weights must be >= 0, got " + std::to_string(v));
             continue;
           }
+          if (!within_weight_cap(v, s.learning.w_max)) {
+            r.error(e[2], ctx,
+                    "weight [" + std::to_string(static_cast<int>(kk)) + ", " +
+                        std::to_string(static_cast<int>(jj)) + "] = " + num(v) +
+                        " exceeds the file's own learning.w_max = " + num(s.learning.w_max));
+            continue;
+          }
           lw.w(static_cast<Eigen::Index>(kk), static_cast<Eigen::Index>(jj)) = v;
+          lw.origins.push_back(WeightOrigin{static_cast<int>(kk), static_cast<int>(jj), r.loc(e)});
         }
       }
       s.links.push_back(std::move(lw));
     }
   }
   d.throw_if_any(what);
+  return s;
+}
+
+WeightSet load_weight_set(const std::string& path, double w_max) {
+  WeightSet s = load_weight_set(path);
+  check_weights(s, w_max).throw_if_any(path + ": invalid weight set");
   return s;
 }
 
@@ -248,7 +312,7 @@ void WeightStore::save_dir(const std::string& dir) const {
   }
 }
 
-WeightStore WeightStore::load_dir(const std::string& dir) {
+WeightStore WeightStore::load_dir(const std::string& dir, double w_max) {
   WeightStore store;
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec)) {
@@ -264,7 +328,7 @@ WeightStore WeightStore::load_dir(const std::string& dir) {
     }
   }
   std::sort(files.begin(), files.end());
-  for (const auto& f : files) store.put(load_weight_set(f));
+  for (const auto& f : files) store.put(load_weight_set(f, w_max));
   return store;
 }
 

@@ -284,6 +284,30 @@ TEST(AidController, WeightSetsSwitchAndForeignLayoutsAreRefused) {
   }
 }
 
+TEST(AidController, WeightFilesAboveTheAidsCapAreRefused) {
+  Rig rig;  // paper-exp1: learning.w_max = 1
+  ASSERT_EQ(rig.params.learning.w_max, 1.0);
+  WeightSet w = rig.aid->weights("fridge");
+  w.learning.w_max = std::numeric_limits<double>::infinity();  // written by an uncapped run
+  w.links[2].w(0, 0) = 3.5;
+  const std::string path = ::testing::TempDir() + "/aid_cap.weights.yaml";
+  save_weight_set(w, path);
+  const WeightSet loaded = load_weight_set(path);  // the robot station's path: load, then set
+  try {
+    rig.aid->set_weights(loaded);
+    FAIL() << "a weight of 3.5 above w_max = 1 was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr(path + ":"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("link 'link3': weight [0, 0] (virtual 'link3_v0' "
+                                               "<- proximity 'link3_p0') = 3.5 exceeds the "
+                                               "aid's weight cap learning.w_max = 1"));
+  }
+  EXPECT_EQ(rig.aid->network(2).weight(0, 0), 0.0);  // nothing applied
+  w.links[2].w(0, 0) = 1.0;                          // at the cap: fine
+  EXPECT_NO_THROW(rig.aid->set_weights(w));
+  EXPECT_EQ(rig.aid->network(2).weight(0, 0), 1.0);
+}
+
 TEST(AidController, StepDoesNotAllocate) {
   for (bool ttc : {false, true}) {
     Rig rig("exp2", LimiterMode::kGlobal, ttc);

@@ -115,3 +115,76 @@ TEST(WeightSet, StoreHoldsOneSetPerScenario) {
   EXPECT_EQ(back.scenarios(), store.scenarios());
   EXPECT_EQ(back.get("office").links[2].w, store.get("office").links[2].w);
 }
+
+TEST(WeightSet, WeightsAboveTheAidCapAreRefusedNamingFileLineAndEntry) {
+  const auto p = (temp_dir() / "capped.weights.yaml").string();
+  std::ofstream(p)
+      << "format: skinaid-weights\nversion: 1\nscenario: x\nlayout: l\nlayout_hash: h\n"
+         "links:\n  - link: a\n    virtual: [v0, v1]\n    proximity: [p0, p1]\n"
+         "    weights:\n      - [0, 1, 0.5]\n      - [1, 0, 7.25]\n";
+  // The file itself is well formed (no cap of its own) ...
+  EXPECT_EQ(load_weight_set(p).links[0].w(1, 0), 7.25);
+  // ... but not for an aid capped at 1.
+  try {
+    load_weight_set(p, 1.0);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(p + ":12: link 'a': weight [1, 0] (virtual 'v1' <- proximity "
+                                        "'p0') = 7.25 exceeds the aid's weight cap "
+                                        "learning.w_max = 1"));
+    EXPECT_THAT(e.what(), ::testing::Not(HasSubstr(":11:")));  // 0.5 is within the cap
+  }
+  EXPECT_NO_THROW(load_weight_set(p, 7.25));  // at the cap is allowed
+  const auto dir = (temp_dir() / "capped_store").string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::filesystem::copy_file(p, dir + "/x.weights.yaml");
+  EXPECT_THROW(WeightStore::load_dir(dir, 1.0), ConfigError);
+  EXPECT_NO_THROW(WeightStore::load_dir(dir));
+}
+
+TEST(WeightSet, NonFiniteWeightsAndEntriesAboveTheFilesOwnCapAreRefused) {
+  const auto p = (temp_dir() / "nonfinite.weights.yaml").string();
+  std::ofstream(p)
+      << "format: skinaid-weights\nversion: 1\nscenario: x\nlayout: l\nlayout_hash: h\n"
+         "learning: {w_max: 0.5}\n"
+         "links:\n  - link: a\n    virtual: [v0, v1]\n    proximity: [p0, p1]\n"
+         "    weights:\n      - [0, 1, .nan]\n      - [1, 0, .inf]\n"
+         "      - [1, 1, 0.75]\n";
+  try {
+    load_weight_set(p);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(p + ":12: link 'a': weight must be finite"));
+    EXPECT_THAT(e.what(), HasSubstr(p + ":13: link 'a': weight must be finite"));
+    EXPECT_THAT(e.what(), HasSubstr(p + ":14: link 'a': weight [1, 1] = 0.75 exceeds the file's "
+                                        "own learning.w_max = 0.5"));
+  }
+  // Built in code (no file): the set is named instead, NaN included.
+  WeightSet s;
+  s.scenario = "code";
+  LinkWeights lw;
+  lw.link = "a";
+  lw.virtual_ids = {"v0"};
+  lw.proximity_ids = {"p0", "p1"};
+  lw.w = Eigen::MatrixXd::Zero(1, 2);
+  lw.w(0, 0) = std::nan("");
+  lw.w(0, 1) = 2.0;
+  s.links.push_back(lw);
+  const std::string m = check_weights(s, 1.0).to_string();
+  EXPECT_THAT(m, HasSubstr("weight set 'code': link 'a': weight [0, 0] (virtual 'v0' <- "
+                           "proximity 'p0') = nan must be finite and >= 0"));
+  EXPECT_THAT(m, HasSubstr("weight [0, 1] (virtual 'v0' <- proximity 'p1') = 2 exceeds"));
+  EXPECT_TRUE(check_weights(s, 1.0).size() == 2);
+}
+
+TEST(WeightSet, SavedCapRoundTrips) {
+  const skin::SkinLayout L = skin::load_layout(skinaid::testing::calib("skins/asibot5-exp2.yaml"));
+  WeightSet a = random_set(L, "fridge", 5);
+  a.learning.w_max = 1.0;  // random_set draws weights in [0, 1)
+  const std::string path = (temp_dir() / "cap_roundtrip.weights.yaml").string();
+  save_weight_set(a, path);
+  const WeightSet b = load_weight_set(path, 1.0);
+  EXPECT_EQ(b.learning.w_max, 1.0);
+  EXPECT_EQ(b.links[1].w, a.links[1].w);
+}

@@ -94,7 +94,9 @@ class AidController {
 
   //! Current weights as a set for this layout (setup/diagnostics; allocates).
   WeightSet weights(const std::string& scenario) const;
-  //! Load weights; throws ConfigError if the set belongs to a different layout.
+  //! Load weights; throws ConfigError if the set belongs to a different layout or holds a
+  //! weight that is non-finite, negative or above params().learning.w_max (check_weights():
+  //! the message names the file and line of each such entry when the set came from a file).
   void set_weights(const WeightSet& set);
   //! Zero all weights.
   void reset_weights() noexcept;

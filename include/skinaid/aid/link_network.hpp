@@ -56,8 +56,8 @@ class LinkNetwork {
   double weight(int k, int j) const noexcept;
   //! All proximity weights (q x m), a copy (setup/diagnostics, allocates).
   Eigen::MatrixXd weights() const;
-  //! Replace the weights (q x m, finite, >= 0, zero outside the connectivity mask); throws
-  //! ConfigError listing what is wrong. Not loop code.
+  //! Replace the weights (q x m, finite, >= 0, <= learning.w_max, zero outside the connectivity
+  //! mask); throws ConfigError listing what is wrong. Not loop code.
   void set_weights(const Eigen::MatrixXd& w);
   //! Zero every weight.
   void reset() noexcept;

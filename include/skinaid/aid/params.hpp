@@ -39,6 +39,16 @@ struct LearningParams {
   double w_max = std::numeric_limits<double>::infinity();
 };
 
+//! Relative tolerance on LearningParams::w_max for weights learned at the cap: the network
+//! stores W / scale, so a capped weight reads back as scale * (w_max / scale), which may exceed
+//! w_max by a rounding error.
+constexpr double kWeightCapSlack = 1e-12;
+//! True when the weight `w` [1] is within the cap `w_max` [1] (with kWeightCapSlack). False for
+//! NaN.
+inline bool within_weight_cap(double w, double w_max) noexcept {
+  return w <= w_max * (1.0 + kWeightCapSlack);
+}
+
 //! How raw skin readings become network inputs.
 enum class ProximityInput {
   kNormalized,  //!< p = (s - s_far) / (s_near - s_far) clamped to [0, 1]: 0 nothing in range
