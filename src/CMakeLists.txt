@@ -16,6 +16,7 @@ skinaid_add_module(skin
 skinaid_add_module(aid
   SOURCES aid/params.cpp aid/link_network.cpp aid/proximity_ratio.cpp aid/limiter.cpp
           aid/feedback.cpp aid/audio.cpp aid/weight_set.cpp aid/controller.cpp aid/replay.cpp
+          aid/ssm.cpp
   PUBLIC_DEPS skinaid::skin)
 
 # perception: depth camera models and images, PCL clouds and filters, the robot self-filter, the

@@ -29,4 +29,6 @@ ratio: {alpha: 0.0, beta: 100.0, epsilon_k: 0.01}
 limiter: {mode: global}
 feedback: {k_spring: 100.0, k_prox: [2.0, 2.0, 2.0], r_sat: 4.0, min_displacement: 0.0001}
 ttc: {enabled: false, tau_ref: 0.5}
+# Speed and separation envelope (docs/ssm.md): off, so the experiments are the paper's.
+ssm: {enabled: false}
 audio: {sample_rate: 16000, tone_hz: 1000, alternation_per_ratio: 2.0, max_alternation_hz: 20, r_on: 1.0, collision_hz: 200, collision_pulse_s: 0.15, amplitude: 0.5}

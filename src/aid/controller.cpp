@@ -69,6 +69,9 @@ AidController::AidController(const model::Model& model, const model::RobotConfig
   chain_ratio_ =
       Eigen::VectorXd::Constant(static_cast<Eigen::Index>(model.links().size()), kNegInf);
   audio_ = std::make_unique<AudioCue>(params_.audio);
+  ssm_ = std::make_unique<SsmEnvelope>(layout_, responses_, params_.ssm);
+  ssm_twist_ = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(
+      6, static_cast<Eigen::Index>(layout_.links.size()));
 }
 
 AidResult AidController::make_result() const {
@@ -80,7 +83,12 @@ AidResult AidController::make_result() const {
   return r;
 }
 
-void AidController::stop(AidResult& out) const noexcept {
+void AidController::stop(AidResult& out) noexcept {
+  if (params_.ssm.enabled) ssm_->commit(0.0, step_dt_);  // the arm is held: nothing travelled
+  out.limiter_scale = 0.0;
+  out.ssm = SsmResult{};
+  out.ssm.scale = 0.0;
+  out.clamp = Clamp::kNone;
   out.qdot_out.setZero();
   out.qdot_cmd.setZero();
   out.r_max = 0.0;
@@ -109,6 +117,7 @@ Status AidController::step(const AidInput& in, AidResult& out) noexcept {
     return Status::kNonFinite;
   }
   out.stopped = false;
+  step_dt_ = in.dt;
   // 2. forward kinematics
   if (model::forward_kinematics(model_, data_, in.q) != Status::kOk) {
     stop(out);
@@ -205,6 +214,28 @@ Status AidController::step(const AidInput& in, AidResult& out) noexcept {
     stop(out);
     return ls;
   }
+  out.limiter_scale = out.assisted ? 1.0 / out.r_max : 1.0;
+  // 6b. speed and separation envelope on the limited velocity
+  out.ssm = SsmResult{};
+  if (params_.ssm.enabled) {
+    for (std::size_t l = 0; l < nets_.size(); ++l) {
+      const int ml = chain_link_[l];
+      model::Vector6 tw;
+      model::point_velocity(model_, data_, ml, Eigen::Vector3d::Zero(), out.qdot_out, tw);
+      const Eigen::Matrix3d Rt = data_.bMl[static_cast<std::size_t>(ml)].linear().transpose();
+      ssm_twist_.col(static_cast<Eigen::Index>(l)).head<3>() = Rt * tw.head<3>();
+      ssm_twist_.col(static_cast<Eigen::Index>(l)).tail<3>() = Rt * tw.tail<3>();
+    }
+    const Status ss =
+        ssm_->evaluate(ssm_twist_, in.proximity, c_, params_.inputs.collision_threshold, out.ssm);
+    if (ss != Status::kOk) {
+      stop(out);
+      return ss;
+    }
+    if (out.ssm.scale < 1.0) out.qdot_out *= out.ssm.scale;
+    ssm_->commit(out.ssm.scale, in.dt);
+  }
+  out.clamp = static_cast<Clamp>((out.assisted ? 1 : 0) | (out.ssm.scale < 1.0 ? 2 : 0));
   // 7. feedback
   haptic_force(params_.feedback, in.stylus_displacement, out.r_max, out.force);
   audio_->update(out.r_max, out.collision);

@@ -93,6 +93,25 @@ Diagnostics AidParams::validate() const {
   if (!finite_positive(ttc.tau_ref))
     d.add(T, "ttc: tau_ref must be > 0 s, got " + num(ttc.tau_ref));
   d.append(audio.validate(A));
+  const SourceLoc S = at(origins.ssm);
+  const SsmParams& m = ssm;
+  if (!(std::isfinite(m.sensor_period) && m.sensor_period >= 0.0))
+    d.add(S, "ssm: sensor_period must be >= 0 s, got " + num(m.sensor_period));
+  if (!finite_positive(m.loop_period))
+    d.add(S, "ssm: loop_period must be > 0 s, got " + num(m.loop_period));
+  if (!(std::isfinite(m.latency) && m.latency >= 0.0))
+    d.add(S, "ssm: latency must be >= 0 s, got " + num(m.latency));
+  if (!finite_positive(m.stop_deceleration))
+    d.add(S, "ssm: stop_deceleration must be > 0 m/s^2, got " + num(m.stop_deceleration));
+  if (!(std::isfinite(m.uncertainty) && m.uncertainty >= 0.0))
+    d.add(S, "ssm: uncertainty must be >= 0 m, got " + num(m.uncertainty));
+  if (finite_positive(m.loop_period) && std::isfinite(m.measurement_age()) &&
+      m.measurement_age() > 1000.0 * m.loop_period) {
+    d.add(S,
+          "ssm: sensor_period + latency must be at most 1000 loop periods (the envelope keeps "
+          "that much motion history), got " +
+              num(m.measurement_age()) + " s for loop_period " + num(m.loop_period) + " s");
+  }
   if (scenario.empty()) d.add(loc, "scenario must be a non-empty name");
   return d;
 }
@@ -134,7 +153,7 @@ AidParams load_aid_params(const std::string& path) {
   if (!r.expect_map(root, "aid parameters")) d.throw_if_any(what);
   r.reject_unknown_keys(root, "aid parameters",
                         {"description", "produced_by", "date", "scenario", "learning", "inputs",
-                         "ratio", "limiter", "feedback", "ttc", "audio"});
+                         "ratio", "limiter", "feedback", "ttc", "audio", "ssm"});
   r.read_optional(root, "scenario", "aid parameters", p.scenario);
   auto section = [&](const char* key, std::initializer_list<const char*> keys) -> YAML::Node {
     const YAML::Node n = root[key];
@@ -148,6 +167,7 @@ AidParams load_aid_params(const std::string& path) {
     if (k == "limiter") p.origins.limiter = at;
     if (k == "feedback") p.origins.feedback = at;
     if (k == "ttc") p.origins.ttc = at;
+    if (k == "ssm") p.origins.ssm = at;
     r.reject_unknown_keys(n, key, keys);
     return n;
   };
@@ -219,6 +239,22 @@ AidParams load_aid_params(const std::string& path) {
   if (const YAML::Node n = section("ttc", {"enabled", "tau_ref"})) {
     r.read_optional(n, "enabled", "ttc", p.ttc.enabled);
     r.read_optional(n, "tau_ref", "ttc", p.ttc.tau_ref);
+  }
+  if (const YAML::Node n =
+          section("ssm", {"enabled", "sensor_period", "loop_period", "latency", "reaction_time",
+                          "stop_deceleration", "uncertainty", "contact"})) {
+    r.read_optional(n, "enabled", "ssm", p.ssm.enabled);
+    r.read_optional(n, "sensor_period", "ssm", p.ssm.sensor_period);
+    r.read_optional(n, "loop_period", "ssm", p.ssm.loop_period);
+    r.read_optional(n, "latency", "ssm", p.ssm.latency);
+    r.read_optional(n, "stop_deceleration", "ssm", p.ssm.stop_deceleration);
+    r.read_optional(n, "uncertainty", "ssm", p.ssm.uncertainty);
+    r.read_optional(n, "contact", "ssm", p.ssm.contact);
+    if (n["reaction_time"]) {
+      r.error(n["reaction_time"], "ssm",
+              "reaction_time is not set directly: it is sensor_period + loop_period + latency "
+              "[s]; set those three instead");
+    }
   }
   if (const YAML::Node n = root["audio"]) {
     p.origins.audio = r.loc(n);

@@ -332,6 +332,23 @@ std::vector<LogColumn> Simulation::log_columns() const {
   c.push_back({"r_max", "1"});
   c.push_back({"assisted", "1"});
   c.push_back({"contacts", "1"});
+  for (const LogColumn& k : clamp_log_columns()) c.push_back(k);
+  return c;
+}
+
+std::vector<LogColumn> Simulation::clamp_log_columns() {
+  return {{"limiter_scale", "1"}, {"ssm_scale", "1"},   {"ssm_link", "1"},
+          {"ssm_sensor", "1"},    {"ssm_contact", "1"}, {"clamp", "1"}};
+}
+
+std::size_t Simulation::write_clamp_log(double* row) const noexcept {
+  std::size_t c = 0;
+  row[c++] = res_.limiter_scale;
+  row[c++] = res_.ssm.scale;
+  row[c++] = res_.ssm.link;
+  row[c++] = res_.ssm.sensor;
+  row[c++] = res_.ssm.contact ? 1.0 : 0.0;
+  row[c++] = static_cast<double>(static_cast<int>(res_.clamp));
   return c;
 }
 
@@ -377,6 +394,7 @@ SimulationSummary Simulation::run(CommandSource& source, RunLogWriter* log,
       row[c++] = res_.r_max;
       row[c++] = res_.assisted ? 1.0 : 0.0;
       row[c++] = contacts_.count;
+      c += write_clamp_log(row.data() + c);
       if (log->write_row(row.data(), c) != Status::kOk) {
         throw ConfigError(SourceLoc{log->path(), 0, 0}, "cannot write the run log");
       }

@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <random>
@@ -64,16 +65,25 @@ struct Rig {
     }
     return 0.0;
   }
+  // Rebuild the controller after changing params.
+  void rebuild() {
+    aid = std::make_unique<AidController>(model, robot, layout, params, calib("sensors"));
+  }
   // Joint velocities moving virtual sensor k of layout link li along +d_k at `speed` [m/s].
   Eigen::VectorXd towards(int li, int k, double speed) const {
-    model::Data d(model);
-    model::forward_kinematics(model, d, q);
     const auto& v =
         layout.links[static_cast<std::size_t>(li)].virtual_sensors[static_cast<std::size_t>(k)];
+    return towards_point(li, v.position, v.direction, speed);
+  }
+  // Joint velocities moving a point of layout link li along `dir` (link frame) at `speed`.
+  Eigen::VectorXd towards_point(int li, const Eigen::Vector3d& pos, const Eigen::Vector3d& dir,
+                                double speed) const {
+    model::Data d(model);
+    model::forward_kinematics(model, d, q);
     const int ml = model.link_index(layout.links[static_cast<std::size_t>(li)].link);
     model::Matrix6X J(6, model.nq());
-    model::point_jacobian(model, d, ml, v.position, J);
-    const Eigen::Vector3d db = d.bMl[static_cast<std::size_t>(ml)].linear() * v.direction;
+    model::point_jacobian(model, d, ml, pos, J);
+    const Eigen::Vector3d db = d.bMl[static_cast<std::size_t>(ml)].linear() * dir.normalized();
     const Eigen::VectorXd g = J.topRows<3>().transpose() * db;
     return speed * g / (J.topRows<3>() * g).dot(db);
   }
@@ -308,9 +318,136 @@ TEST(AidController, WeightFilesAboveTheAidsCapAreRefused) {
   EXPECT_EQ(rig.aid->network(2).weight(0, 0), 1.0);
 }
 
+TEST(AidController, SsmIsOffByDefaultAndReportsNoClamp) {
+  Rig rig;
+  ASSERT_FALSE(rig.params.ssm.enabled);
+  rig.prox[rig.prox_index("link3_p0")] = rig.near_signal("link3_p0");  // touching distance
+  const Eigen::VectorXd toward = rig.towards(2, 0, 0.005);
+  AidResult r = rig.aid->make_result();
+  AidInput in{rig.q, model::Vector6::Zero(), rig.taxels, rig.prox};
+  in.joint_command = &toward;
+  ASSERT_EQ(rig.aid->step(in, r), Status::kOk);
+  EXPECT_EQ(r.ssm.scale, 1.0);
+  EXPECT_EQ(r.ssm.link, -1);
+  EXPECT_EQ(r.clamp, Clamp::kNone);
+  EXPECT_EQ(r.limiter_scale, 1.0);
+  EXPECT_EQ(r.qdot_out, r.qdot_cmd);
+}
+
+TEST(AidController, SsmScalesTheLimitedVelocityTowardASensedObstacleAndKeepsItsDirection) {
+  Rig rig;
+  rig.params.ssm.enabled = true;
+  rig.params.ssm.sensor_period = 0.02;
+  rig.params.ssm.loop_period = 0.02;
+  rig.params.ssm.latency = 0.01;
+  rig.params.ssm.stop_deceleration = 1.0;
+  rig.params.ssm.uncertainty = 0.02;
+  rig.rebuild();
+  rig.aid->set_learning(false);
+  const auto& link3 = rig.layout.links[2];
+  const auto& p0 = link3.proximity[0];
+  ASSERT_EQ(p0.id, "link3_p0");
+  const auto gp = skin::response_model_for_type(p0.type, calib("sensors"));
+  rig.prox[rig.prox_index("link3_p0")] = gp.signal(0.06);
+  const Eigen::VectorXd cmd = rig.towards_point(2, p0.position, p0.direction, 0.8);
+  AidResult r = rig.aid->make_result();
+  AidInput in{rig.q, model::Vector6::Zero(), rig.taxels, rig.prox};
+  in.joint_command = &cmd;
+  ASSERT_EQ(rig.aid->step(in, r), Status::kOk);
+  const double T = 0.05, a = 1.0, room = 0.06 - 0.02;
+  const double allowed = a * (-T + std::sqrt(T * T + 2.0 * room / a));  // about 0.237 m/s
+  const double toward = 0.8 * r.limiter_scale;                          // after the learned limiter
+  ASSERT_GT(toward, allowed);
+  EXPECT_EQ(r.ssm.link, 2);
+  EXPECT_EQ(r.ssm.sensor, 0);
+  EXPECT_FALSE(r.ssm.contact);
+  EXPECT_NEAR(r.ssm.distance, 0.06, 1e-9);
+  EXPECT_NEAR(r.ssm.allowed, allowed, 1e-9);
+  EXPECT_NEAR(r.ssm.toward, toward, 1e-9);
+  EXPECT_NEAR(r.ssm.scale, allowed / toward, 1e-9);
+  EXPECT_TRUE(static_cast<int>(r.clamp) & static_cast<int>(Clamp::kSsm));
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_NEAR(r.qdot_out[i], cmd[i] * r.limiter_scale * r.ssm.scale, 1e-12) << i;
+    EXPECT_LE(std::abs(r.qdot_out[i]), std::abs(cmd[i])) << i;
+  }
+  EXPECT_NEAR(r.qdot_out.normalized().dot(cmd.normalized()), 1.0, 1e-12);
+  // The next tick, with the same (stale) reading, subtracts the motion it let through.
+  ASSERT_EQ(rig.aid->step(in, r), Status::kOk);
+  EXPECT_NEAR(r.ssm.distance, 0.06 - allowed * in.dt, 1e-9);
+  EXPECT_LT(r.ssm.allowed, allowed);
+  // Moving away from it is not limited by it.
+  const Eigen::VectorXd away = -cmd;
+  in.joint_command = &away;
+  ASSERT_EQ(rig.aid->step(in, r), Status::kOk);
+  EXPECT_FALSE(r.ssm.link == 2 && r.ssm.sensor == 0)
+      << rig.aid->proximity_names()[static_cast<std::size_t>(r.ssm.sensor)];
+  // Only a sensor reading its background can still bind: GP2D120's floor (0.30 V) is also its
+  // 40 cm value, so "nothing" cannot be told from "something at 0.40 m" and counts as that.
+  if (r.ssm.link >= 0) {
+    EXPECT_GE(r.ssm.distance, 0.40 - 1e-9) << "link " << r.ssm.link;
+  }
+}
+
+TEST(AidController, SsmStopsMotionIntoATouchingTaxel) {
+  Rig rig;
+  rig.params.ssm.enabled = true;
+  rig.rebuild();
+  rig.aid->set_learning(false);
+  const auto& link3 = rig.layout.links[2];
+  int offset = 0;
+  for (int l = 0; l < 2; ++l)
+    offset += static_cast<int>(rig.layout.links[static_cast<std::size_t>(l)].taxels.size());
+  const auto& t = link3.taxels[0];
+  rig.taxels[offset] = 1.0;  // c = 20000 / N * 1 N, far above the threshold
+  const Eigen::VectorXd into = rig.towards_point(2, t.position, t.normal, 0.01);
+  AidResult r = rig.aid->make_result();
+  AidInput in{rig.q, model::Vector6::Zero(), rig.taxels, rig.prox};
+  in.joint_command = &into;
+  ASSERT_EQ(rig.aid->step(in, r), Status::kOk);
+  EXPECT_EQ(r.ssm.scale, 0.0);
+  EXPECT_TRUE(r.ssm.contact);
+  EXPECT_EQ(r.ssm.link, 2);
+  EXPECT_EQ(r.qdot_out.norm(), 0.0);
+  EXPECT_FALSE(r.stopped);  // a clamp, not a fault
+}
+
+TEST(AidController, ClampColumnsSayWhichClampActed) {
+  EXPECT_STREQ(to_string(Clamp::kNone), "none");
+  EXPECT_STREQ(to_string(Clamp::kLearned), "learned");
+  EXPECT_STREQ(to_string(Clamp::kSsm), "ssm");
+  EXPECT_STREQ(to_string(Clamp::kBoth), "both");
+  Rig rig;
+  rig.aid->set_learning(false);
+  WeightSet w = rig.aid->weights("test");
+  w.links[2].w(0, 0) = 1.0;
+  rig.aid->set_weights(w);
+  rig.prox[rig.prox_index("link3_p0")] = rig.near_signal("link3_p0");
+  const Eigen::VectorXd toward = rig.towards(2, 0, 0.05);
+  AidResult r = rig.aid->make_result();
+  AidInput in{rig.q, model::Vector6::Zero(), rig.taxels, rig.prox};
+  in.joint_command = &toward;
+  ASSERT_EQ(rig.aid->step(in, r), Status::kOk);
+  EXPECT_EQ(r.clamp, Clamp::kLearned);
+  EXPECT_DOUBLE_EQ(r.limiter_scale, 1.0 / r.r_max);
+  rig.params.ssm.enabled = true;
+  rig.rebuild();
+  rig.aid->set_learning(false);
+  rig.aid->set_weights(w);
+  ASSERT_EQ(rig.aid->step(in, r), Status::kOk);
+  EXPECT_EQ(r.clamp, Clamp::kBoth);  // near saturation reads as touching: the envelope stops it
+  EXPECT_EQ(r.ssm.scale, 0.0);
+  EXPECT_EQ(r.qdot_out.norm(), 0.0);
+}
+
 TEST(AidController, StepDoesNotAllocate) {
-  for (bool ttc : {false, true}) {
+  for (int variant = 0; variant < 3; ++variant) {
+    const bool ttc = variant == 1;
+    const bool ssm = variant == 2;
     Rig rig("exp2", LimiterMode::kGlobal, ttc);
+    if (ssm) {
+      rig.params.ssm.enabled = true;
+      rig.rebuild();
+    }
     std::mt19937 rng(8);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     AidResult r = rig.aid->make_result();
@@ -327,11 +464,16 @@ TEST(AidController, StepDoesNotAllocate) {
     }
     const Eigen::Vector3d dP(0.01, 0.0, -0.02);
     skinaid::testing::AllocCounter counter;
+    int ssm_bound = 0;
     for (int i = 0; i < 200; ++i) {
       AidInput in{rig.q, tw, taxels[static_cast<std::size_t>(i % 10)],
                   prox[static_cast<std::size_t>(i % 10)], dP};
       rig.aid->step(in, r);
+      if (r.ssm.scale < 1.0) ++ssm_bound;
     }
-    EXPECT_EQ(counter.count(), 0u) << "ttc " << ttc;
+    EXPECT_EQ(counter.count(), 0u) << "ttc " << ttc << " ssm " << ssm;
+    if (ssm) {
+      EXPECT_GT(ssm_bound, 0);  // the envelope bound: its full path ran, not only early exits
+    }
   }
 }

@@ -93,3 +93,45 @@ TEST(AidParams, EveryErrorWithItsLine) {
   EXPECT_THAT(m2, HasSubstr(fixed + ":5: feedback: r_sat must be > 1, got 1"));
   EXPECT_THAT(error_of("/no/aid.yaml"), HasSubstr("/no/aid.yaml: file not found"));
 }
+
+TEST(AidParams, SsmIsOffByDefaultAndInThePapersFiles) {
+  EXPECT_FALSE(AidParams{}.ssm.enabled);
+  for (const char* n : {"paper-exp1", "paper-exp2", "fused-exp1"}) {
+    const AidParams p = load_aid_params(skinaid::testing::calib(std::string("aid/") + n + ".yaml"));
+    EXPECT_FALSE(p.ssm.enabled) << n;
+  }
+}
+
+TEST(AidParams, SsmSectionLoadsWithUnitsAndRejectsBadValuesWithLines) {
+  const std::string ok = write_temp("ssm_ok.yaml",
+                                    "ssm:\n  enabled: true\n  sensor_period: 0.03\n"
+                                    "  loop_period: 0.001\n  latency: 0.015\n"
+                                    "  stop_deceleration: 2.5\n  uncertainty: 0.04\n"
+                                    "  contact: false\n");
+  const AidParams p = load_aid_params(ok);
+  EXPECT_TRUE(p.ssm.enabled);
+  EXPECT_DOUBLE_EQ(p.ssm.reaction_time(), 0.03 + 0.001 + 0.015);
+  EXPECT_DOUBLE_EQ(p.ssm.measurement_age(), 0.045);
+  EXPECT_DOUBLE_EQ(p.ssm.stop_deceleration, 2.5);
+  EXPECT_DOUBLE_EQ(p.ssm.uncertainty, 0.04);
+  EXPECT_FALSE(p.ssm.contact);
+  const std::string bad = write_temp("ssm_bad.yaml",
+                                     "scenario: s\nssm:\n  sensor_period: -0.01\n"
+                                     "  loop_period: 0\n  latency: -1\n"
+                                     "  stop_deceleration: 0\n  uncertainty: -0.1\n");
+  const std::string m = error_of(bad);
+  EXPECT_THAT(m, HasSubstr(bad + ":3: ssm: sensor_period must be >= 0 s, got -0.01"));
+  EXPECT_THAT(m, HasSubstr(bad + ":3: ssm: loop_period must be > 0 s, got 0"));
+  EXPECT_THAT(m, HasSubstr(bad + ":3: ssm: latency must be >= 0 s, got -1"));
+  EXPECT_THAT(m, HasSubstr(bad + ":3: ssm: stop_deceleration must be > 0 m/s^2, got 0"));
+  EXPECT_THAT(m, HasSubstr(bad + ":3: ssm: uncertainty must be >= 0 m, got -0.1"));
+  const std::string keys =
+      write_temp("ssm_keys.yaml", "ssm:\n  enabled: true\n  reaction_time: 0.1\n  speed: 3\n");
+  const std::string mk = error_of(keys);
+  EXPECT_THAT(mk, HasSubstr(keys + ":3: ssm: reaction_time is not set directly: it is "
+                                   "sensor_period + loop_period + latency"));
+  EXPECT_THAT(mk, HasSubstr(keys + ":4: ssm: unknown key 'speed'"));
+  const std::string long_age =
+      write_temp("ssm_age.yaml", "ssm:\n  loop_period: 0.0001\n  latency: 0.5\n");
+  EXPECT_THAT(error_of(long_age), HasSubstr("at most 1000 loop periods"));
+}

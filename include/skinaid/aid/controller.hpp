@@ -13,9 +13,12 @@
 //!  5. proximity ratios (Algorithm 1) from each virtual sensor's velocity under qdot_cmd;
 //!     optional extension B (time to collision); r_max per link and overall;
 //!  6. limiter: qdot_out = qdot_cmd / r_max when r_max > 1 (or extension A, per link);
-//!  7. feedback: haptic forces (eq. 1, 2, 6) for the stylus displacement, audio cue state.
-//! A non-finite intermediate (network output, ratio or twist) stops the arm like a non-finite
-//! input: qdot_out = 0, Status::kNonFinite, AidResult::stopped.
+//!  6b. speed and separation envelope when params.ssm.enabled (ssm.hpp): qdot_out scaled by one
+//!     factor in [0, 1] so no monitored point closes in faster than the arm can stop;
+//!  7. feedback: haptic forces (eq. 1, 2, 6) for the stylus displacement, audio cue state
+//!     (from r_max, the learned aid's state; the envelope is reported in AidResult::ssm).
+//! A non-finite intermediate (network output, ratio, twist, envelope speed or distance) stops
+//! the arm like a non-finite input: qdot_out = 0, Status::kNonFinite, AidResult::stopped.
 //! step() allocates nothing and never throws.
 //!
 //! Signal order: taxels and proximity sensors are concatenated over the layout's links in
@@ -33,6 +36,7 @@
 #include "skinaid/aid/link_network.hpp"
 #include "skinaid/aid/params.hpp"
 #include "skinaid/aid/proximity_ratio.hpp"
+#include "skinaid/aid/ssm.hpp"
 #include "skinaid/aid/weight_set.hpp"
 #include "skinaid/model/data.hpp"
 #include "skinaid/model/inverse.hpp"
@@ -71,6 +75,11 @@ struct AidResult {
   CueState cue;                //!< audio cue after this tick's update
   Status inverse_status = Status::kOk;  //!< kJointLimit when the inverse clamped joints
   bool stopped = false;  //!< inputs rejected or a non-finite intermediate: qdot_out is zero
+  //! Scale the learned limiter applied [1]: 1 / r_max when r_max > 1, else 1 (global mode; in
+  //! per-link mode the scale of the most limited joint, the base joint). 0 when stopped.
+  double limiter_scale = 1.0;
+  SsmResult ssm;               //!< the envelope's scale and binding point (scale 1 when off)
+  Clamp clamp = Clamp::kNone;  //!< which clamps acted this tick
 };
 
 class AidController {
@@ -117,7 +126,7 @@ class AidController {
   AudioCue& audio() noexcept { return *audio_; }
 
  private:
-  void stop(AidResult& out) const noexcept;
+  void stop(AidResult& out) noexcept;
 
   const model::Model& model_;
   model::RobotConfig robot_;
@@ -138,6 +147,9 @@ class AidController {
   Eigen::VectorXd c_, p_, ttc_distance_;    // scratch, sized at construction
   Eigen::VectorXd chain_ratio_;             // per model link, for extension A
   std::unique_ptr<AudioCue> audio_;
+  std::unique_ptr<SsmEnvelope> ssm_;                    // speed and separation envelope
+  Eigen::Matrix<double, 6, Eigen::Dynamic> ssm_twist_;  // per layout link, under qdot_out
+  double step_dt_ = 0.0;                                // this tick's dt, for the envelope history
 };
 
 }  // namespace skinaid::aid

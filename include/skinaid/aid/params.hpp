@@ -101,9 +101,35 @@ struct TtcParams {
   double tau_ref = 0.5;  //!< time to collision below which the ratio is amplified [s]
 };
 
+//! Speed and separation envelope (ISO/TS 15066 speed and separation monitoring style) after
+//! the learned limiter; off by default, so the paper's aid is unchanged (docs/ssm.md). For each
+//! monitored point (every proximity sensor, IR or depth input, along its viewing direction; every
+//! touching taxel along its outward normal) the speed toward the obstacle may not exceed
+//!     v_allow(d) = largest v >= 0 with v T_r + v^2 / (2 a_stop) <= d - Z_d
+//!                = 2 (d - Z_d) / (T_r + sqrt(T_r^2 + 2 (d - Z_d) / a_stop))   (d > Z_d), else 0,
+//! where T_r = sensor_period + loop_period + latency. The whole joint velocity vector is scaled
+//! by one factor in [0, 1], so the direction is kept and no joint ever speeds up.
+struct SsmParams {
+  bool enabled = false;
+  double sensor_period = 0.02;  //!< time between two readings of a sensor [s], >= 0
+  double loop_period = 0.02;    //!< control tick the envelope runs at [s], > 0
+  //! Reading to the arm acting on the command, beyond both periods [s], >= 0.
+  double latency = 0.01;
+  //! a_stop, the deceleration the arm is guaranteed to brake at [m/s^2], > 0.
+  double stop_deceleration = 1.0;
+  double uncertainty = 0.02;  //!< Z_d, distance measurement uncertainty [m], >= 0
+  bool contact = true;        //!< a touching taxel (c_i above the threshold) is an obstacle at 0 m
+
+  //! T_r [s]: how long the arm may keep a speed before braking begins.
+  double reaction_time() const noexcept { return sensor_period + loop_period + latency; }
+  //! How old a reading can be when a tick uses it [s] (sensor_period + latency); the envelope
+  //! subtracts its own motion over that time from the measured distance.
+  double measurement_age() const noexcept { return sensor_period + latency; }
+};
+
 //! Where each section was read from (line of the section's map), for messages.
 struct AidParamsOrigins {
-  SourceLoc learning, inputs, ratio, limiter, feedback, ttc, audio;
+  SourceLoc learning, inputs, ratio, limiter, feedback, ttc, audio, ssm;
 };
 
 struct AidParams {
@@ -114,6 +140,9 @@ struct AidParams {
   FeedbackParams feedback;
   TtcParams ttc;
   AudioParams audio;
+  //! Off by default and in calib/aid/paper-exp*.yaml. A station turns it on by setting
+  //! ssm.enabled (and its own timings) on the loaded AidParams before building the controller.
+  SsmParams ssm;
   std::string scenario = "default";  //!< weight-set name
   SourceLoc loc;                     //!< the file (line 1) or empty when built in code
   AidParamsOrigins origins;          //!< section lines, filled by load_aid_params()

@@ -7,7 +7,8 @@
 //! Per control tick (default 1 kHz): command -> forward kinematics -> taxels and contacts ->
 //! proximity sensors (at their own rate, held in between) -> AidController::step ->
 //! integrate q += qdot_out dt -> log row (at the log rate). The log is the run-log format
-//! `skinaid replay` reads (aid/replay.hpp), plus columns r_max, assisted, contacts.
+//! `skinaid replay` reads (aid/replay.hpp), plus columns r_max, assisted, contacts and the
+//! clamp columns (clamp_log_columns()).
 
 #include <Eigen/Core>
 
@@ -172,8 +173,16 @@ class Simulation {
   SimulationSummary run(CommandSource& source, RunLogWriter* log,
                         const std::function<void(double t, double duration)>& progress = {});
 
-  //! Columns run() writes (run-log format plus r_max, assisted, contacts).
+  //! Columns run() writes (run-log format plus r_max, assisted, contacts, then the clamp
+  //! columns of clamp_log_columns()).
   std::vector<LogColumn> log_columns() const;
+  //! Which clamp acted (aid::AidResult): limiter_scale [1], ssm_scale [1], ssm_link (layout
+  //! link, -1 none), ssm_sensor (index in that link; a taxel when ssm_contact), ssm_contact
+  //! (0/1), clamp (aid::Clamp: 0 none, 1 learned, 2 ssm, 3 both).
+  static std::vector<LogColumn> clamp_log_columns();
+  //! Write this tick's clamp columns at `row` (clamp_log_columns().size() values); returns the
+  //! number written. Loop-safe.
+  std::size_t write_clamp_log(double* row) const noexcept;
 
   // --- Tick by tick (the experiment drives these; run() is built on them) -------------------
   //! Start a trial: joint positions q (throws ConfigError unless finite and of size nq), contact
