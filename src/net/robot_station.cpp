@@ -464,6 +464,16 @@ struct VpBackend {
 
 }  // namespace
 
+// The station's speed-and-separation envelope (station `ssm:`, on by default) over the aid
+// file's: its timings are the station's sensor and control periods.
+aid::AidParams with_station_ssm(aid::AidParams a, const RobotStationParams& p) {
+  if (!p.ssm_configured) return a;
+  a.ssm = p.ssm;
+  a.ssm.sensor_period = 1.0 / p.sensor_rate;
+  a.ssm.loop_period = 1.0 / p.control_rate;
+  return a;
+}
+
 struct RobotStation::Impl {
   RobotStationParams p;
   EventSink events;
@@ -637,7 +647,7 @@ struct RobotStation::Impl {
         rc(model::robot_config_from(p.robot)),
         model(model::load_urdf_file(rc.urdf, rc.chain)),
         layout(skin::load_layout_checked(p.layout)),
-        aid_params(aid::load_aid_params(p.aid)),
+        aid_params(with_station_ssm(aid::load_aid_params(p.aid), p)),
         gate(p.validity),
         ramp(p.validity.stop_ramp, 6),
         sync(p.validity.clock_sync),
@@ -943,6 +953,7 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
     r[i++] = res.r_max;
     r[i++] = res.assisted ? 1.0 : 0.0;
     r[i++] = s.contact_count();
+    i += sim::Simulation::write_clamp_log(res, r + i);  // which clamp acted
     r[i++] = static_cast<double>(cmd_seq % 1000000000ULL);
     for (int j = 0; j < 6; ++j) r[i++] = cmd_v[j];
     r[i++] = in_force ? 1.0 : 0.0;

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <mutex>
 #include <random>
@@ -66,13 +67,6 @@ void check_params(const SoakParams& p) {
   if (!(std::isfinite(p.report_period) && p.report_period > 0.0))
     d.add(SourceLoc{}, "soak: --report-every must be > 0 s");
   d.throw_if_any("invalid soak parameters");
-}
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(std::llround(q * static_cast<double>(v.size() - 1)));
-  return v[std::min(i, v.size() - 1)];
 }
 
 // The operator's enable cycle: released for the first second (the session announcement) and
@@ -377,12 +371,38 @@ double since(Steady::time_point t0) {
   return std::chrono::duration<double>(Steady::now() - t0).count();
 }
 
+// Command latencies in 0.1 ms bins up to 1 s (fixed memory however long the run).
+struct LatencyHistogram {
+  static constexpr std::size_t kBins = 10001;
+  std::vector<std::uint64_t> bins = std::vector<std::uint64_t>(kBins, 0);
+  std::uint64_t n = 0;
+  void add(double s) {
+    const double b = std::clamp(s * 1e4, 0.0, static_cast<double>(kBins - 1));
+    ++bins[static_cast<std::size_t>(b)];
+    ++n;
+  }
+  double percentile(double q) const {
+    if (n == 0) return 0.0;
+    const auto target = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(n)));
+    std::uint64_t acc = 0;
+    for (std::size_t i = 0; i < kBins; ++i) {
+      acc += bins[i];
+      if (acc >= std::max<std::uint64_t>(target, 1)) return (static_cast<double>(i) + 0.5) * 1e-4;
+    }
+    return 0.1;
+  }
+  void clear() {
+    std::fill(bins.begin(), bins.end(), 0);
+    n = 0;
+  }
+};
+
 // The robot's event lines, read on their own thread.
 struct EventLog {
   int fd = -1;
   std::mutex m;
-  std::vector<double> rest_times, stop_times, latencies;
-  std::vector<std::string> reasons;
+  std::vector<double> rest_times, stop_times;  // [s since t0], pruned to the last minute
+  LatencyHistogram window, total;
   Steady::time_point t0 = Steady::now();
   std::atomic<bool> quit{false};
   std::thread th;
@@ -402,14 +422,23 @@ struct EventLog {
           partial.erase(0, pos + 1);
           const double t = since(t0);
           std::lock_guard<std::mutex> lk(m);
-          if (line.rfind("robot: rest", 0) == 0) rest_times.push_back(t);
-          if (line.rfind("robot: stop", 0) == 0 || line.find("fault reason=") != std::string::npos)
+          const auto prune = [t](std::vector<double>& v) {
+            while (!v.empty() && v.front() < t - 60.0) v.erase(v.begin());
+          };
+          if (line.rfind("robot: rest", 0) == 0) {
+            prune(rest_times);
+            rest_times.push_back(t);
+          }
+          if (line.rfind("robot: stop", 0) == 0 || line.find("fault reason=") != std::string::npos) {
+            prune(stop_times);
             stop_times.push_back(t);
+          }
           const auto l = line.find(" latency=");
-          if (line.rfind("robot: exec", 0) == 0 && l != std::string::npos)
-            latencies.push_back(std::atof(line.c_str() + l + 9));
-          if (line.find("reason=") != std::string::npos && reasons.size() < 100000)
-            reasons.push_back(line);
+          if (line.rfind("robot: exec", 0) == 0 && l != std::string::npos) {
+            const double x = std::atof(line.c_str() + l + 9);
+            window.add(x);
+            total.add(x);
+          }
         }
       }
     });
@@ -515,13 +544,31 @@ SoakSummary run_soak(const SoakParams& sp, std::FILE* out) {
     stop_op.store(false);
     operator_station = std::make_unique<OperatorStation>(op, devnull);
     op_started = since(events.t0);
-    op_thread = std::thread([&] { (void)operator_station->run(stop_op); });
+    op_thread = std::thread([&] {
+      try {
+        (void)operator_station->run(stop_op);
+      } catch (const std::exception& e) {  // reported; the missing commands show as faults
+        std::fprintf(out, "soak: operator station stopped: %s\n", e.what());
+      }
+    });
   };
   const auto stop_operator = [&] {
     stop_op.store(true);
     if (op_thread.joinable()) op_thread.join();
     operator_station.reset();
   };
+  // Whatever throws from here on (a station that cannot start), every thread is joined first.
+  struct Joiner {
+    std::function<void()> f;
+    ~Joiner() {
+      if (f) f();
+    }
+  } joiner{[&] {
+    stop_operator();
+    stop_robot.store(true);
+    if (robot_thread.joinable()) robot_thread.join();
+    events.stop();
+  }};
   start_operator();
   Attacker attacker(static_cast<std::uint32_t>(rp.dds.domain),
                     participant_config(rp.dds, "operator"), rp.dds.partition);
@@ -538,7 +585,6 @@ SoakSummary run_soak(const SoakParams& sp, std::FILE* out) {
   int active = -1;
   std::size_t fi = 0;
   double check_at = 0.0, forged_until = 0.0, restart_at = -1.0;
-  std::size_t lat_from = 0;
   bool first_report = true;
   while (since(events.t0) < seconds) {
     const double t = since(events.t0);
@@ -619,26 +665,22 @@ SoakSummary run_soak(const SoakParams& sp, std::FILE* out) {
       }
       const double rss = resident_kb();
       sum.rss_max_kb = std::max(sum.rss_max_kb, rss);
-      std::vector<double> lat;
+      char extra[160];
       {
         std::lock_guard<std::mutex> lk(events.m);
-        lat.assign(events.latencies.begin() + static_cast<std::ptrdiff_t>(lat_from),
-                   events.latencies.end());
-        lat_from = events.latencies.size();
+        std::snprintf(extra, sizeof extra, " latency_p50=%.4f p95=%.4f p99=%.4f clock=wall",
+                      events.window.percentile(0.5), events.window.percentile(0.95),
+                      events.window.percentile(0.99));
+        events.window.clear();
       }
-      char extra[160];
-      std::snprintf(extra, sizeof extra, " latency_p50=%.4f p95=%.4f p99=%.4f clock=wall",
-                    percentile(lat, 0.5), percentile(lat, 0.95), percentile(lat, 0.99));
       report_line(out, t, probe.ticks.load(), rss, probe.allocations.load(), probe.overruns.load(),
                   sum.faults, extra);
       next_report += sp.report_period;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the soak's own pace
   }
-  stop_operator();
-  stop_robot.store(true);
-  robot_thread.join();
-  events.stop();
+  joiner.f();
+  joiner.f = nullptr;
   ::close(fds[0]);
   ::close(fds[1]);
   ::close(devnull);
@@ -652,9 +694,9 @@ SoakSummary run_soak(const SoakParams& sp, std::FILE* out) {
   sum.rss_max_kb = std::max(sum.rss_max_kb, sum.rss_last_kb);
   {
     std::lock_guard<std::mutex> lk(events.m);
-    sum.latency_p50 = percentile(events.latencies, 0.5);
-    sum.latency_p95 = percentile(events.latencies, 0.95);
-    sum.latency_p99 = percentile(events.latencies, 0.99);
+    sum.latency_p50 = events.total.percentile(0.5);
+    sum.latency_p95 = events.total.percentile(0.95);
+    sum.latency_p99 = events.total.percentile(0.99);
   }
   final_line(out, sum);
   return sum;

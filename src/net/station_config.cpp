@@ -219,7 +219,7 @@ RobotStationParams load_robot_station_params(const std::string& path) {
   r.reject_unknown_keys(root, "robot station",
                         {"station", "produced_by", "date", "units", "dds", "security", "arm",
                          "skin", "depth", "robot", "layout", "scene", "aid", "sensors", "weights",
-                         "q0", "control", "log", "command_validity"});
+                         "q0", "control", "log", "command_validity", "ssm"});
   std::string station;
   if (r.read(root, "station", "robot station", station) && station != "robot")
     r.error(root["station"], "station", "station must be 'robot', got '" + station + "'");
@@ -284,6 +284,18 @@ RobotStationParams load_robot_station_params(const std::string& path) {
   }
   p.log = path_key(r, root, "log", false);
   if (root["command_validity"]) read_command_validity(r, root["command_validity"], p.validity);
+  if (const YAML::Node s = root["ssm"]; s && r.expect_map(s, "ssm")) {
+    r.reject_unknown_keys(s, "ssm",
+                          {"enabled", "latency", "stop_deceleration", "uncertainty", "contact"});
+    r.read_optional(s, "enabled", "ssm", p.ssm.enabled);
+    r.read_optional(s, "latency", "ssm", p.ssm.latency);
+    r.read_optional(s, "stop_deceleration", "ssm", p.ssm.stop_deceleration);
+    r.read_optional(s, "uncertainty", "ssm", p.ssm.uncertainty);
+    r.read_optional(s, "contact", "ssm", p.ssm.contact);
+    check_rate(r, s, "latency", p.ssm.latency, 0.0, 1.0);
+    check_rate(r, s, "stop_deceleration", p.ssm.stop_deceleration, 1e-3, 100.0);
+    check_rate(r, s, "uncertainty", p.ssm.uncertainty, 0.0, 1.0);
+  }
   if (diag.empty()) diag.append(p.validity.validate());
   diag.throw_if_any("invalid robot station " + path);
   return p;

@@ -346,13 +346,17 @@ std::vector<LogColumn> Simulation::clamp_log_columns() {
 }
 
 std::size_t Simulation::write_clamp_log(double* row) const noexcept {
+  return write_clamp_log(res_, row);
+}
+
+std::size_t Simulation::write_clamp_log(const aid::AidResult& res, double* row) noexcept {
   std::size_t c = 0;
-  row[c++] = res_.limiter_scale;
-  row[c++] = res_.ssm.scale;
-  row[c++] = res_.ssm.link;
-  row[c++] = res_.ssm.sensor;
-  row[c++] = res_.ssm.contact ? 1.0 : 0.0;
-  row[c++] = static_cast<double>(static_cast<int>(res_.clamp));
+  row[c++] = res.limiter_scale;
+  row[c++] = res.ssm.scale;
+  row[c++] = res.ssm.link;
+  row[c++] = res.ssm.sensor;
+  row[c++] = res.ssm.contact ? 1.0 : 0.0;
+  row[c++] = static_cast<double>(static_cast<int>(res.clamp));
   return c;
 }
 

@@ -159,6 +159,16 @@ struct RobotStationParams {
   double watchdog_timeout = 0.1;
   std::string log;                 //!< run log path ("" = none)
   CommandValidityParams validity;  //!< `command_validity:` (command_validity.hpp)
+  //! `ssm:` the speed-and-separation envelope after the learned limiter (aid/ssm.hpp), on by
+  //! default in the station (keys enabled, latency [s], stop_deceleration [m/s^2],
+  //! uncertainty [m], contact; the sensor and loop periods are the station's). It replaces the
+  //! aid file's ssm section; ssm_configured false keeps the aid file's (tests).
+  aid::SsmParams ssm = [] {
+    aid::SsmParams s;
+    s.enabled = true;
+    return s;
+  }();
+  bool ssm_configured = true;
 };
 
 //! calib/stations/operator.yaml

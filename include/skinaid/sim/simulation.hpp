@@ -187,6 +187,8 @@ class Simulation {
   //! Write this tick's clamp columns at `row` (clamp_log_columns().size() values); returns the
   //! number written. Loop-safe.
   std::size_t write_clamp_log(double* row) const noexcept;
+  //! The same columns from any aid result (drivers that run the aid elsewhere). Loop-safe.
+  static std::size_t write_clamp_log(const aid::AidResult& result, double* row) noexcept;
 
   // --- Tick by tick (the experiment drives these; run() is built on them) -------------------
   //! Start a trial: joint positions q (throws ConfigError unless finite and of size nq), contact
