@@ -4,6 +4,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -24,6 +25,12 @@ namespace skinaid::net {
 namespace {
 
 constexpr const char* kFrame = "depth_camera_optical";
+
+// Steady clock [s], the clock of hw::FrameInfo::host_time (a depth frame's arrival).
+double steady_now() noexcept {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
 
 // A worker thread with its stop flag: start() runs `body` on a new thread; stop() sets the flag
 // and joins (true when a thread was running). Declare it as the owner's last member, so the
@@ -269,6 +276,7 @@ perception::MapperParams kinect_mapper_params(const DepthBackendParams& d) {
 }  // namespace
 
 struct KinectDepth::Impl {
+  static constexpr double kNoFrame = -std::numeric_limits<double>::infinity();
   Impl(JointSnapshot& snap, const DepthBackendParams& d, const perception::DepthCameraModel& camera,
        const sim::Scene& scene, const Eigen::AlignedBox3d& box_w, const model::Model& model,
        const skin::SkinLayout& layout, const std::string& sensors_dir,
@@ -305,10 +313,13 @@ struct KinectDepth::Impl {
     proximity_ = Eigen::VectorXd::Zero(prox_.proximity_size());
     n_ = prox_.size();
     values_ = std::make_unique<std::atomic<double>[]>(n_);
-    // Before the first frame: the inputs of an empty map (nothing seen: the far value).
+    // The inputs of an empty map (nothing seen: each response model's far value) are what an
+    // input reads when its depth is unknown: before the first frame and once the frame is stale.
     (void)model::forward_kinematics(model_, data_, q_);
     (void)prox_.update(data_, wMb_, mapper_->field(), proximity_);
-    store_inputs();
+    unknown_.resize(n_);
+    for (std::size_t i = 0; i < n_; ++i) unknown_[i] = proximity_[prox_.index(i)];
+    store_inputs(kNoFrame);
     kinect_ = open_kinect(d);  // last: the stream starts here
   }
 
@@ -320,28 +331,50 @@ struct KinectDepth::Impl {
     kinect_->stop();
   }
 
-  void store_inputs() noexcept {
+  // The inputs in proximity_ computed from the frame that arrived at `frame_time` [s, steady
+  // clock; kNoFrame: none yet].
+  void store_inputs(double frame_time) noexcept {
     const unsigned s = seq_.load(std::memory_order_relaxed);
     seq_.store(s + 1, std::memory_order_release);
     std::atomic_thread_fence(std::memory_order_release);
+    frame_time_.store(frame_time, std::memory_order_relaxed);
     for (std::size_t i = 0; i < n_; ++i)
       values_[i].store(proximity_[prox_.index(i)], std::memory_order_relaxed);
     seq_.store(s + 2, std::memory_order_release);
   }
+  void write_unknown(Eigen::Ref<Eigen::VectorXd> proximity) const noexcept {
+    for (std::size_t i = 0; i < n_; ++i) proximity[prox_.index(i)] = unknown_[i];
+  }
+  // Fails closed: whatever cannot be trusted (a torn read, no frame yet, a frame older than
+  // max_age) reads unknown; the status is non-OK for a torn read, and for missing or stale depth
+  // when it is required.
   Status overlay(Eigen::Ref<Eigen::VectorXd> proximity) const noexcept {
     if (proximity.size() != prox_.proximity_size()) return Status::kSizeMismatch;
     for (int tries = 0; tries < 100; ++tries) {
       const unsigned s0 = seq_.load(std::memory_order_acquire);
       if (s0 & 1u) continue;
+      const double frame_time = frame_time_.load(std::memory_order_relaxed);
       bool torn = false;
       for (std::size_t i = 0; i < n_ && !torn; ++i) {
         proximity[prox_.index(i)] = values_[i].load(std::memory_order_relaxed);
         if ((i & 15u) == 15u) torn = seq_.load(std::memory_order_relaxed) != s0;
       }
       std::atomic_thread_fence(std::memory_order_acquire);
-      if (!torn && seq_.load(std::memory_order_relaxed) == s0) return Status::kOk;
+      if (torn || seq_.load(std::memory_order_relaxed) != s0) continue;
+      if (frame_time == kNoFrame) {
+        write_unknown(proximity);
+        return params_.required ? Status::kNotReady : Status::kOk;
+      }
+      // NaN-safe: anything but a fresh age is stale.
+      if (!(steady_now() - frame_time <= params_.max_age)) {
+        write_unknown(proximity);
+        return params_.required ? Status::kStale : Status::kOk;
+      }
+      return Status::kOk;
     }
-    return Status::kOk;  // a writer storm: the entries hold a mix of two consecutive updates
+    // A writer storm: the entries would hold a mix of two updates.
+    write_unknown(proximity);
+    return Status::kNotReady;
   }
 
   // Decimated read-out: pixel (u, v) of the decimated camera is pixel (n u + n / 2, n v + n / 2)
@@ -357,7 +390,8 @@ struct KinectDepth::Impl {
     const double publish_period = params_.publish_rate > 0 ? 1.0 / params_.publish_rate : 0.0;
     double next_publish = clock_.now();
     std::uint64_t last_seq = 0;
-    bool ended = false;
+    double map_time = kNoFrame;  // arrival of the mapped frame [s, steady clock]
+    bool ended = false, stale_reported = false;
     timespec next;
     clock_gettime(CLOCK_MONOTONIC, &next);
     while (!worker_.stopping().load()) {
@@ -374,20 +408,32 @@ struct KinectDepth::Impl {
       const bool have_q = snapshot_.load(q_);
       if (have_q) (void)model::forward_kinematics(model_, data_, q_);
       const hw::FrameInfo info = kinect_->depth_info();
+      hw::FrameInfo frame;
       bool mapped = false;
-      if (info.sequence != last_seq && kinect_->latest_depth(full_) == Status::kOk) {
-        last_seq = info.sequence;
+      if (info.sequence != last_seq && kinect_->latest_depth(full_, &frame) == Status::kOk) {
+        last_seq = frame.sequence;
         read_out();
         try {
           mapped = mapper_->process(img_, wMc_, data_, wMb_) == Status::kOk;
         } catch (...) {
           // PCL filters allocate; on allocation failure the map keeps its previous state.
         }
-        if (mapped) frames_.fetch_add(1);
+        if (mapped) {
+          frames_.fetch_add(1);
+          map_time = frame.host_time;
+          stale_reported = false;
+        }
       }
       if (frames_.load() == 0) continue;
       (void)prox_.update(data_, wMb_, mapper_->field(), proximity_);
-      store_inputs();
+      store_inputs(map_time);
+      const double age = steady_now() - map_time;
+      if (!stale_reported && age > params_.max_age) {
+        stale_reported = true;
+        events_.printf("robot: kinect depth stale frames=%llu age=%.3f max_age=%.3f required=%s\n",
+                       static_cast<unsigned long long>(frames_.load()), age, params_.max_age,
+                       params_.required ? "yes" : "no");
+      }
       if (mapped && frames_.load() == 1) {
         std::size_t seen = 0;
         double dmin = std::numeric_limits<double>::infinity();
@@ -424,6 +470,8 @@ struct KinectDepth::Impl {
   Eigen::VectorXd proximity_;
   std::size_t n_ = 0;
   std::unique_ptr<std::atomic<double>[]> values_;
+  std::atomic<double> frame_time_{kNoFrame};  // arrival of the inputs' frame [s, steady clock]
+  std::vector<double> unknown_;               // each input's far value (nothing seen)
   std::atomic<unsigned> seq_{0};
   perception::DepthImage full_, img_;
   FrameWriter writer_;

@@ -95,10 +95,13 @@ class DepthPublisher {
 // (perception::DepthProximity) at the latest joint positions. The control thread copies them into
 // its proximity vector with overlay() (a seqlock: it never waits). Frames are published as by
 // DepthPublisher (PointCloud2 + JPEG at publish_rate, the latest frame again when no new one came).
-// When the stream ends (libfreenect error; under fakenect: the recording is exhausted) the map and
-// the inputs keep the last frame and `robot: kinect stream ended frames=N code=C` is printed. The
-// first mapped frame prints `robot: kinect depth frame=1 points=P inputs=N seen=K min_distance=D`
-// (K inputs with something in their cone, D the smallest distance [m]).
+// When the stream ends (libfreenect error; under fakenect: the recording is exhausted) the map
+// keeps the last frame and `robot: kinect stream ended frames=N code=C` is printed. The inputs
+// age with their frame: once it is older than max_age [s] overlay() writes "unknown" (each
+// response model's far value, as for an input that sees nothing) and the depth thread prints
+// `robot: kinect depth stale frames=N age=A max_age=M required=yes|no` (once per stale spell).
+// The first mapped frame prints `robot: kinect depth frame=1 points=P inputs=N seen=K
+// min_distance=D` (K inputs with something in their cone, D the smallest distance [m]).
 class KinectDepth {
  public:
   //! Setup: opens the Kinect (FAKENECT_PATH set to d.fakenect when given; then the process must
@@ -117,7 +120,11 @@ class KinectDepth {
   //! The control thread stores q here (loop-safe).
   JointSnapshot& joints() noexcept { return snapshot_; }
   //! Write the latest depth inputs into their entries of the aid's proximity vector (loop-safe:
-  //! no allocation). kSizeMismatch for a wrong size; kOk (inputs unchanged) on a torn read.
+  //! no allocation, never waits). Fails closed: entries that cannot be trusted read unknown.
+  //! kSizeMismatch for a wrong size (nothing written); kNotReady (entries unknown) when no
+  //! consistent read succeeded (the depth thread kept rewriting them); entries unknown and
+  //! kNotReady before the first frame, kStale once the frame is older than d.max_age, when
+  //! d.required (kOk otherwise: the aid runs on the other sensors); kOk with the inputs else.
   Status overlay(Eigen::Ref<Eigen::VectorXd> proximity) const noexcept;
   void start();
   void stop() noexcept;

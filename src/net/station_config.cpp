@@ -1,9 +1,13 @@
 // Station configuration files (include/skinaid/net/station_config.hpp).
 #include "skinaid/net/station_config.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <system_error>
+#include <utility>
 
 #include "skinaid/core/yaml.hpp"
 #include "skinaid/hw/serial_port.hpp"
@@ -31,8 +35,13 @@ void read_dds(YamlReader& r, const YAML::Node& root, DdsParams& out) {
   const YAML::Node s = root["security"];
   if (s) {
     if (!r.expect_map(s, "security")) return;
-    r.reject_unknown_keys(s, "security", {"enabled", "dir"});
+    r.reject_unknown_keys(s, "security", {"enabled", "dir", "insecure"});
     r.read_optional(s, "enabled", "security", out.security);
+    r.read_optional(s, "insecure", "security", out.insecure);
+    if (out.security && out.insecure)
+      r.error(s["insecure"], "security",
+              "insecure: true contradicts enabled: true (insecure allows running without DDS "
+              "Security beyond loopback; drop one of them)");
     if (r.read_optional(s, "dir", "security", out.security_dir) && !out.security_dir.empty())
       out.security_dir = resolve_relative(r.file(), out.security_dir);
     if (out.security && out.security_dir.empty())
@@ -124,10 +133,10 @@ void read_depth(YamlReader& r, const YAML::Node& root, DepthBackendParams& out) 
     r.read_optional(root, "depth", "depth", out.source);
   } else {
     if (!r.expect_map(n, "depth")) return;
-    r.reject_unknown_keys(
-        n, "depth",
-        {"source", "camera", "scene_camera", "fov_deg", "rate", "decimate", "resolution", "leaf",
-         "padding", "noise", "publish_rate", "max_points", "jpeg_quality", "device", "fakenect"});
+    r.reject_unknown_keys(n, "depth",
+                          {"source", "camera", "scene_camera", "fov_deg", "rate", "decimate",
+                           "resolution", "leaf", "padding", "noise", "publish_rate", "max_points",
+                           "jpeg_quality", "device", "fakenect", "max_age", "required"});
     r.read(n, "source", "depth", out.source);
     out.camera = path_key(r, n, "camera", false);
     r.read_optional(n, "scene_camera", "depth", out.scene_camera);
@@ -143,6 +152,9 @@ void read_depth(YamlReader& r, const YAML::Node& root, DepthBackendParams& out) 
     r.read_optional(n, "jpeg_quality", "depth", out.jpeg_quality);
     r.read_optional(n, "device", "depth", out.device);
     out.fakenect = path_key(r, n, "fakenect", false);
+    r.read_optional(n, "max_age", "depth", out.max_age);
+    r.read_optional(n, "required", "depth", out.required);
+    check_rate(r, n, "max_age", out.max_age, 0.01, 10.0);
     check_rate(r, n, "fov_deg", out.fov_deg, 1.0, 179.0);
     check_rate(r, n, "rate", out.rate, 0.0, 100.0);
     check_rate(r, n, "publish_rate", out.publish_rate, 0.0, 30.0);
@@ -174,8 +186,10 @@ void read_depth(YamlReader& r, const YAML::Node& root, DepthBackendParams& out) 
     r.error(n, "depth",
             "depth source '" + out.source + "' needs 'camera' (e.g. ../cameras/kinect-v1.yaml)");
   if (out.source == "simulated") {
-    if (n.IsMap() && (n["device"] || n["fakenect"]))
-      r.error(n, "depth", "'device' and 'fakenect' are keys of depth source 'kinect' only");
+    if (n.IsMap() && (n["device"] || n["fakenect"] || n["max_age"] || n["required"]))
+      r.error(n, "depth",
+              "'device', 'fakenect', 'max_age' and 'required' are keys of depth source 'kinect' "
+              "only");
     return;
   }
   if (out.device < 0)
@@ -194,7 +208,195 @@ void read_depth(YamlReader& r, const YAML::Node& root, DepthBackendParams& out) 
   }
 }
 
+// ---- Cyclone XML, just enough to see where it lets the station talk ----------------------------
+
+// `xml` with every comment blanked (newlines kept: offsets still give lines) and lower-cased
+// (Cyclone matches element names and keywords without regard to case).
+std::string scannable(const std::string& xml) {
+  std::string x = xml;
+  for (std::size_t p = 0; (p = x.find("<!--", p)) != std::string::npos;) {
+    const std::size_t e = x.find("-->", p + 4);
+    const std::size_t end = e == std::string::npos ? x.size() : e + 3;
+    for (std::size_t i = p; i < end; ++i)
+      if (x[i] != '\n') x[i] = ' ';
+    p = end;
+  }
+  std::transform(x.begin(), x.end(), x.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return x;
+}
+
+int line_at(const std::string& x, std::size_t pos) {
+  return 1 + static_cast<int>(std::count(x.begin(), x.begin() + static_cast<long>(pos), '\n'));
+}
+
+std::string trim(const std::string& t) {
+  const std::size_t b = t.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return "";
+  return t.substr(b, t.find_last_not_of(" \t\r\n") - b + 1);
+}
+
+// One element <name ...> of x in [from, to): its start tag and, unless self-closing, its text.
+struct XmlElement {
+  std::size_t pos = 0;
+  std::string tag;   // "<name a="v" ...>"
+  std::string text;  // up to </name> ("" when self-closing)
+};
+
+std::vector<XmlElement> xml_elements(const std::string& x, const std::string& name,
+                                     std::size_t from, std::size_t to) {
+  std::vector<XmlElement> out;
+  const std::string open = "<" + name;
+  for (std::size_t p = x.find(open, from); p != std::string::npos && p < to;
+       p = x.find(open, p + 1)) {
+    const std::size_t after = p + open.size();
+    if (after >= x.size()) break;
+    const char c = x[after];
+    if (!(c == '>' || c == '/' || std::isspace(static_cast<unsigned char>(c)))) continue;
+    const std::size_t gt = x.find('>', after);
+    if (gt == std::string::npos) break;
+    XmlElement e;
+    e.pos = p;
+    e.tag = x.substr(p, gt - p + 1);
+    if (x[gt - 1] != '/') {
+      const std::size_t close = x.find("</" + name, gt);
+      if (close != std::string::npos) e.text = trim(x.substr(gt + 1, close - gt - 1));
+    }
+    out.push_back(e);
+  }
+  return out;
+}
+
+// The value of attribute `a` in a start tag ("" when absent).
+std::string xml_attribute(const std::string& tag, const std::string& a) {
+  for (std::size_t p = tag.find(a); p != std::string::npos; p = tag.find(a, p + 1)) {
+    if (p == 0 || !std::isspace(static_cast<unsigned char>(tag[p - 1]))) continue;
+    std::size_t q = p + a.size();
+    while (q < tag.size() && std::isspace(static_cast<unsigned char>(tag[q]))) ++q;
+    if (q >= tag.size() || tag[q] != '=') continue;
+    ++q;
+    while (q < tag.size() && std::isspace(static_cast<unsigned char>(tag[q]))) ++q;
+    if (q >= tag.size() || (tag[q] != '"' && tag[q] != '\'')) continue;
+    const std::size_t end = tag.find(tag[q], q + 1);
+    if (end == std::string::npos) return "";
+    return trim(tag.substr(q + 1, end - q - 1));
+  }
+  return "";
+}
+
+// 127.x.x.x, ::1 or localhost, with an optional port (127.0.0.1:7400, [::1]:7400).
+bool loopback_address(std::string a) {
+  if (!a.empty() && a.front() == '[') {
+    const std::size_t e = a.find(']');
+    a = a.substr(1, e == std::string::npos ? std::string::npos : e - 1);
+  } else if (std::count(a.begin(), a.end(), ':') == 1) {
+    a = a.substr(0, a.find(':'));
+  }
+  return a == "localhost" || a == "::1" || a.rfind("127.", 0) == 0;
+}
+
+// The robot station's Cyclone configuration: the file of dds.config, else CYCLONEDDS_URI (a
+// file:// URI, a path or inline XML), else Cyclone's defaults. Security off on a network beyond
+// loopback is refused unless security.insecure is true.
+void check_network_security(YamlReader& r, const YAML::Node& root, DdsParams& d) {
+  const YAML::Node dds = root["dds"];
+  if (!dds || !dds.IsMap()) return;
+  const YAML::Node at = dds["config"] ? dds["config"] : dds;
+  std::string xml, file = d.config;
+  try {
+    if (!d.config.empty()) {
+      xml = load_cyclone_config(d.config);
+    } else if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri != nullptr && *uri != '\0') {
+      const std::string u = trim(uri);
+      if (!u.empty() && u.front() == '<') {
+        xml = u;
+        file = "CYCLONEDDS_URI";
+      } else if (!u.empty()) {
+        file = u.rfind("file://", 0) == 0 ? u.substr(7) : u;
+        xml = load_cyclone_config(file);
+      }
+    }
+  } catch (const ConfigError& e) {
+    r.error(at, "dds", std::string("cannot read the Cyclone configuration: ") + e.what());
+    return;
+  }
+  const NetworkReach reach = cyclone_network_reach(xml, file);
+  if (reach.loopback()) return;
+  d.non_loopback = reach.reason + (file.empty() ? "" : " (" + reach.loc.to_string() + ")");
+  if (d.security || d.insecure) return;
+  r.error(at, "dds",
+          "DDS Security is off, but the Cyclone configuration reaches beyond loopback: " +
+              d.non_loopback +
+              ". Enable security (security: {enabled: true, dir: KEYSTORE}, the keystore from "
+              "`skinaid security init KEYSTORE --domain N`), or set security: {insecure: true} "
+              "to run unauthenticated and unencrypted on purpose");
+}
+
 }  // namespace
+
+NetworkReach cyclone_network_reach(const std::string& xml, const std::string& file) {
+  NetworkReach out;
+  out.loc = SourceLoc{file, 0, 0};
+  const std::string x = scannable(xml);
+  const auto fail = [&](std::size_t pos, const std::string& why) {
+    out.reason = why;
+    out.loc = SourceLoc{file, line_at(x, pos), 0};
+    return out;
+  };
+  if (trim(x).empty()) {
+    out.reason = "no Cyclone configuration: Cyclone's defaults use every interface and multicast";
+    return out;
+  }
+  // Each <Domain> (or the whole document when there is none) on its own.
+  std::vector<std::pair<std::size_t, std::size_t>> domains;
+  for (const XmlElement& d : xml_elements(x, "domain", 0, x.size())) {
+    const std::size_t end = x.find("</domain", d.pos);
+    domains.emplace_back(d.pos, end == std::string::npos ? x.size() : end);
+  }
+  if (domains.empty()) domains.emplace_back(0, x.size());
+  for (const auto& [from, to] : domains) {
+    std::size_t interfaces = 0;
+    for (const XmlElement& e : xml_elements(x, "networkinterface", from, to)) {
+      ++interfaces;
+      const std::string name = xml_attribute(e.tag, "name");
+      const std::string address = xml_attribute(e.tag, "address");
+      if (xml_attribute(e.tag, "autodetermine") == "true")
+        return fail(e.pos, "NetworkInterface autodetermine=\"true\" (Cyclone picks an interface)");
+      if (!name.empty() && name != "lo")
+        return fail(e.pos,
+                    "NetworkInterface name=\"" + name + "\" is not the loopback interface lo");
+      if (!address.empty() && !loopback_address(address))
+        return fail(e.pos,
+                    "NetworkInterface address=\"" + address + "\" is not a loopback address");
+      if (name.empty() && address.empty())
+        return fail(e.pos, "NetworkInterface names neither an interface nor an address");
+    }
+    for (const XmlElement& e : xml_elements(x, "networkinterfaceaddress", from, to)) {
+      ++interfaces;
+      const std::string list = e.text + ",";
+      for (std::size_t p = 0, q; (q = list.find(',', p)) != std::string::npos; p = q + 1) {
+        const std::string a = trim(list.substr(p, q - p));
+        if (a != "lo" && !loopback_address(a))
+          return fail(e.pos, "NetworkInterfaceAddress " + (a.empty() ? std::string("(empty)") : a) +
+                                 " is not loopback");
+      }
+    }
+    if (interfaces == 0)
+      return fail(from, "no NetworkInterface: Cyclone picks a network interface itself");
+    const std::vector<XmlElement> mc = xml_elements(x, "allowmulticast", from, to);
+    if (mc.empty())
+      return fail(from,
+                  "no <AllowMulticast>false</AllowMulticast>: Cyclone's default allows multicast");
+    for (const XmlElement& e : mc)
+      if (e.text != "false") return fail(e.pos, "AllowMulticast " + e.text + " allows multicast");
+    for (const XmlElement& e : xml_elements(x, "peer", from, to)) {
+      const std::string address = xml_attribute(e.tag, "address");
+      if (!loopback_address(address))
+        return fail(e.pos, "Peer address=\"" + address + "\" is not a loopback address");
+    }
+  }
+  return out;
+}
 
 std::string participant_config(const DdsParams& dds, const std::string& role) {
   std::string xml = dds.config.empty() ? std::string() : load_cyclone_config(dds.config);
@@ -224,6 +426,7 @@ RobotStationParams load_robot_station_params(const std::string& path) {
   if (r.read(root, "station", "robot station", station) && station != "robot")
     r.error(root["station"], "station", "station must be 'robot', got '" + station + "'");
   read_dds(r, root, p.dds);
+  check_network_security(r, root, p.dds);
   r.read_optional(root, "arm", "arm", p.arm);
   if (p.arm != "simulated" && p.arm != "viper850-sim")
     r.error(root["arm"], "arm",

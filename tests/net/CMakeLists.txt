@@ -2,3 +2,5 @@
 include(${CMAKE_CURRENT_LIST_DIR}/net.cmake)
 include(${CMAKE_CURRENT_LIST_DIR}/validity.cmake)
 include(${CMAKE_CURRENT_LIST_DIR}/security.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/depth.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/safety.cmake)

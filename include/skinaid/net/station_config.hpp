@@ -12,6 +12,11 @@
 //!   security:                     # optional: DDS Security (skinaid security init DIR)
 //!     enabled: false
 //!     dir: keystore               # the keystore written by `skinaid security init`
+//!     insecure: false             # robot: true = run without security beyond loopback
+//!
+//! The robot station refuses a file whose Cyclone configuration reaches beyond this host
+//! (cyclone_network_reach()) with security off, unless `insecure: true` says that is meant;
+//! then it prints `robot: warning insecure ...` at start and every kInsecureWarningPeriod.
 
 #include <cstdint>
 #include <string>
@@ -30,8 +35,32 @@ struct DdsParams {
   std::string partition;     //!< DDS partition ("" = default partition)
   bool security = false;     //!< DDS Security on
   std::string security_dir;  //!< keystore directory (absolute after loading)
-  SourceLoc loc;             //!< where the section was read
+  bool insecure = false;     //!< security.insecure: security off beyond loopback on purpose
+  //! Robot station: why its Cyclone configuration reaches beyond loopback ("" = loopback
+  //! only), filled by load_robot_station_params() (cyclone_network_reach()).
+  std::string non_loopback;
+  SourceLoc loc;  //!< where the section was read
+  //! Security off on a network beyond loopback (accepted only with insecure: true).
+  bool insecure_network() const noexcept { return !security && !non_loopback.empty(); }
 };
+
+//! Period of the robot station's `robot: warning insecure` line [s].
+inline constexpr double kInsecureWarningPeriod = 10.0;
+
+//! Where a Cyclone DDS configuration lets the station talk to other hosts.
+struct NetworkReach {
+  std::string reason;  //!< what reaches beyond loopback ("" = loopback only)
+  SourceLoc loc;       //!< the element that says so (file:line), or the file
+  bool loopback() const noexcept { return reason.empty(); }
+};
+
+//! Reads Cyclone XML `xml` (from `file`, for the locations) and says whether it stays on
+//! loopback: every <Domain> must name its interfaces (<NetworkInterface name="lo"> or an
+//! address 127.x.x.x / ::1, or the older <NetworkInterfaceAddress>), none autodetermined, set
+//! <AllowMulticast>false</AllowMulticast> (Cyclone's default allows multicast), and list only
+//! loopback <Peer> addresses (127.x.x.x, localhost, ::1). An empty `xml` is Cyclone's default
+//! configuration (every interface, multicast): not loopback. Comments are ignored.
+NetworkReach cyclone_network_reach(const std::string& xml, const std::string& file);
 
 //! The Cyclone configuration string for a station: the XML file's text, with the station's
 //! `<Security>` element (security.hpp) inserted into its `<Domain>` when security is on.
@@ -91,6 +120,10 @@ struct SkinBackendParams {
 //!     device: 0                    # kinect: libfreenect device index
 //!     fakenect: recording/         # kinect: replay this fakenect recording (FAKENECT_PATH;
 //!                                  # the process must load fakenect's libfreenect.so)
+//!     max_age: 0.5                 # kinect: depth inputs from a frame older than this [s]
+//!                                  # read "unknown" (the response model's far value), 0.01..10
+//!     required: false              # kinect: true = no fresh depth stops the arm (the skin
+//!                                  # read fails: kNotReady before the first frame, kStale after)
 //! `simulated` is the experiment's fused condition: the simulated Kinect in the scene feeds the
 //! depth pipeline (perception::DepthMapper) whose distances are extra proximity inputs of the
 //! aid (use an aid file fitted for them, e.g. calib/aid/fused-exp1.yaml). Needs arm: simulated
@@ -99,7 +132,10 @@ struct SkinBackendParams {
 //! thread: every frame goes through the same pipeline (the robot self-filtered at the latest
 //! joint positions) and the depth inputs are handed to the control loop; frames are published
 //! as with `simulated`. The camera's pose is the scene camera `scene_camera` (the camera file
-//! holds intrinsics only). Needs skin: simulated (any arm backend).
+//! holds intrinsics only). Needs skin: simulated (any arm backend). The depth inputs age with
+//! their frame: older than max_age (the stream ended, the device stalled or was unplugged) they
+//! read unknown, so the aid never acts on a stale map; with required: true the arm also stops
+//! (arm::AidedRobot sends zero joint velocity while the skin read fails).
 struct DepthBackendParams {
   std::string source = "none";               //!< none | simulated | kinect
   std::string camera;                        //!< camera model file (absolute after loading)
@@ -116,6 +152,8 @@ struct DepthBackendParams {
   int jpeg_quality = 80;                     //!< JPEG quality 1..100
   int device = 0;                            //!< kinect: libfreenect device index, >= 0
   std::string fakenect;                      //!< kinect: recording dir (absolute), "" = device
+  double max_age = 0.5;                      //!< kinect: depth input age limit [s], 0.01..10
+  bool required = false;                     //!< kinect: stale/absent depth stops the arm
   SourceLoc loc;                             //!< where `depth` was read
   bool enabled() const noexcept { return source != "none"; }
 };
