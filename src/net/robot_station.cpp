@@ -729,9 +729,16 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
     r[i++] = moving ? 0.0 : 1.0;
     (void)s.log->write_row(r, i);
   };
+  double next_insecure_warning = t_start;  // security.insecure: at start, then every 10 s
   for (long k = 0; !stop.load(std::memory_order_relaxed); ++k) {
     const double now = s.clock.now();
     if (s.p.duration > 0 && now - t_start >= s.p.duration) break;
+    if (s.p.dds.insecure_network() && now >= next_insecure_warning) {
+      s.events.printf(
+          "robot: warning insecure t=%.3f: DDS Security is off beyond loopback (%.300s)\n",
+          now - t_start, s.p.dds.non_loopback.c_str());
+      next_insecure_warning = now + kInsecureWarningPeriod;
+    }
     // 1. clock sync
     if (now >= next_sync) {
       TimeSyncMsg req{};
