@@ -4,27 +4,113 @@
 # ", K skipped" when tests skipped themselves).
 #   tools/test.sh                 # everything
 #   tools/test.sh -R kinematics   # extra arguments go to ctest
+#   tools/test.sh --sanitize      # AddressSanitizer + UndefinedBehaviorSanitizer tree (build-asan)
+#   tools/test.sh --tsan          # ThreadSanitizer tree (build-tsan): stations and threads
+# The sanitizer trees are separate (ASAN_BUILD_DIR, TSAN_BUILD_DIR; default build-asan and
+# build-tsan next to build/), built with 2 jobs (SANITIZER_JOBS); see docs/sanitizers.md.
 set -uo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+
+# Summary line from a ctest log: "N passed, M failed[, K skipped]"; exits with ctest's status.
+summarize() {
+  local log=$1 rc=$2 total failed skipped
+  total=$(sed -n 's/.*tests passed, \([0-9]*\) tests failed out of \([0-9]*\).*/\2/p' "$log" | tail -n 1)
+  failed=$(sed -n 's/.*tests passed, \([0-9]*\) tests failed out of \([0-9]*\).*/\1/p' "$log" | tail -n 1)
+  if [ -z "$total" ]; then
+    echo "0 passed, 1 failed (ctest did not run)"
+    exit 1
+  fi
+  # Tests that skipped themselves (GTEST_SKIP) are listed by ctest as "(Skipped)"; not counted as passed.
+  skipped=$(sed -n '/The following tests did not run:/,$p' "$log" | grep -c '(Skipped)' || true)
+  if [ "${skipped:-0}" -gt 0 ]; then
+    echo "$((total - failed - skipped)) passed, $failed failed, $skipped skipped"
+  else
+    echo "$((total - failed)) passed, $failed failed"
+  fi
+  exit "$rc"
+}
+
+# ---- sanitizer trees -------------------------------------------------------------------------
+# Configure (once) and build a sanitizer tree: $1 = directory, $2 = compile/link flags, then the
+# targets to build (none: everything).
+sanitizer_build() {
+  local dir=$1 flags=$2
+  shift 2
+  local jobs=${SANITIZER_JOBS:-2}
+  mkdir -p "$dir/logs"
+  if [ ! -f "$dir/CMakeCache.txt" ]; then
+    local args=(-S "$root" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
+      "-DCMAKE_CXX_FLAGS=$flags" "-DCMAKE_C_FLAGS=$flags"
+      "-DCMAKE_EXE_LINKER_FLAGS=$flags" "-DCMAKE_SHARED_LINKER_FLAGS=$flags"
+      -DSKINAID_BUILD_BENCHMARKS=OFF)
+    command -v ccache >/dev/null && args+=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+    if ! cmake "${args[@]}" >"$dir/logs/configure.log" 2>&1; then
+      tail -n 40 "$dir/logs/configure.log" >&2
+      echo "0 passed, 1 failed (sanitizer configure failed; $dir/logs/configure.log)"
+      exit 1
+    fi
+  fi
+  local targets=()
+  for t in "$@"; do targets+=(--target "$t"); done
+  if ! cmake --build "$dir" -j "$jobs" "${targets[@]}" >"$dir/logs/build.log" 2>&1; then
+    grep -E "error|Error|FAILED" "$dir/logs/build.log" | head -n 40 >&2 || true
+    echo "0 passed, 1 failed (sanitizer build failed; $dir/logs/build.log)"
+    exit 1
+  fi
+}
+
+supp=$root/tools/sanitizers
+mode=""
+case "${1:-}" in
+  --sanitize) mode=asan; shift ;;
+  --tsan) mode=tsan; shift ;;
+esac
+
+if [ "$mode" = asan ]; then
+  dir=${ASAN_BUILD_DIR:-$root/build-asan}
+  sanitizer_build "$dir" "-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
+  export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:detect_stack_use_after_return=0:suppressions=$supp/asan.supp"
+  export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$supp/ubsan.supp"
+  # Not under ASan (docs/sanitizers.md): hardware (needs devices), fuzz (its own clang
+  # ASan+UBSan build already), bench (timings), install (the consumer links the installed
+  # ASan libraries without the ASan runtime). By name: the tests that replace malloc with
+  # glibc's __libc_malloc to count C allocations (test_net_stations, test_net_operator_loop,
+  # test_net_sensor_encoding, test_openni2): ASan's allocator cannot be bypassed in one process.
+  excluded='^(test_net_stations|test_net_operator_loop|test_net_sensor_encoding|test_openni2)/'
+  log=$dir/logs/ctest.log
+  ctest --test-dir "$dir" --output-on-failure -LE 'hardware|fuzz|bench|install' -E "$excluded" \
+    -j "${SANITIZER_JOBS:-2}" --timeout 900 "$@" 2>&1 | tee "$log"
+  summarize "$log" "${PIPESTATUS[0]}"
+fi
+
+if [ "$mode" = tsan ]; then
+  dir=${TSAN_BUILD_DIR:-$root/build-tsan}
+  # The station and threading tests (ctest names start with the target name), and what they
+  # spawn: the skinaid binary (both stations), the security peer, the fake robot.
+  tests=(test_net_dds test_net_station_config test_net_station_safety test_net_stations
+    test_net_security_station test_net_depth_kinect test_security test_command_validity
+    test_clock_sync test_stop_ramp test_link_protocol test_board_link test_hw_board_skin
+    test_hw_hardware_skin)
+  sanitizer_build "$dir" "-fsanitize=thread -fno-omit-frame-pointer" \
+    "${tests[@]}" skinaid test_security_peer test_net_fake_robot
+  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
+  log=$dir/logs/ctest.log
+  regex="^($(IFS='|'; echo "${tests[*]}")|net_depth_kinect_)"
+  # setarch -R: TSan (gcc 12) needs the address-space layout without the extra randomisation
+  # of recent kernels (vm.mmap_rnd_bits > 28 makes it fail with "unexpected memory mapping").
+  run=()
+  command -v setarch >/dev/null && run=(setarch "$(uname -m)" -R)
+  "${run[@]}" ctest --test-dir "$dir" --output-on-failure -LE 'hardware|fuzz|bench|install' \
+    -R "$regex" -j "${SANITIZER_JOBS:-2}" --timeout 900 "$@" 2>&1 | tee "$log"
+  summarize "$log" "${PIPESTATUS[0]}"
+fi
+
 build_dir=${BUILD_DIR:-$root/build}
 "$root/tools/setup.sh" || { echo "0 passed, 1 failed (set-up or build failed)"; exit 1; }
 
 log=$build_dir/logs/ctest.log
 ctest --test-dir "$build_dir" --output-on-failure -LE hardware -j "$(nproc 2>/dev/null || echo 2)" \
   "$@" 2>&1 | tee "$log"
-rc=${PIPESTATUS[0]}
-total=$(sed -n 's/.*tests passed, \([0-9]*\) tests failed out of \([0-9]*\).*/\2/p' "$log" | tail -n 1)
-failed=$(sed -n 's/.*tests passed, \([0-9]*\) tests failed out of \([0-9]*\).*/\1/p' "$log" | tail -n 1)
-if [ -z "$total" ]; then
-  echo "0 passed, 1 failed (ctest did not run)"
-  exit 1
-fi
-# Tests that skipped themselves (GTEST_SKIP) are listed by ctest as "(Skipped)"; not counted as passed.
-skipped=$(sed -n '/The following tests did not run:/,$p' "$log" | grep -c '(Skipped)' || true)
-if [ "${skipped:-0}" -gt 0 ]; then
-  echo "$((total - failed - skipped)) passed, $failed failed, $skipped skipped"
-else
-  echo "$((total - failed)) passed, $failed failed"
-fi
-exit "$rc"
+summarize "$log" "${PIPESTATUS[0]}"
