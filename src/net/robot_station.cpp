@@ -970,6 +970,7 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
     r[i++] = moving ? 0.0 : 1.0;
     (void)s.log->write_row(r, i);
   };
+  double next_insecure_warning = t_start;  // security.insecure: at start, then every 10 s
   for (long k = 0; !stop.load(std::memory_order_relaxed); ++k) {
     // Injected faults first: an injected stall holds the loop before this tick's stamp.
     s.injected_faults(s.clock.now(), s.clock.now() - t_start);
@@ -987,6 +988,12 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
       ++sum.watchdog_stops;
       s.events.printf("robot: fault reason=watchdog stalled=%.3f t=%.3f\n", s.watchdog_stall.load(),
                       now - t_start);
+    }
+    if (s.p.dds.insecure_network() && now >= next_insecure_warning) {
+      s.events.printf(
+          "robot: warning insecure t=%.3f: DDS Security is off beyond loopback (%.300s)\n",
+          now - t_start, s.p.dds.non_loopback.c_str());
+      next_insecure_warning = now + kInsecureWarningPeriod;
     }
     // 1. clock sync
     if (now >= next_sync) {
