@@ -195,6 +195,50 @@ TEST(CloudIo, MissingAndCorruptFilesGiveConfigErrors) {
   EXPECT_THAT(load_error(dir + "/adir.pcd"), HasSubstr("not a regular file"));
 }
 
+// Header sizes whose products do not fit 64 bits (WIDTH x HEIGHT, POINTS x point size) must be
+// refused with the line that declares them, not wrap around into a small number that passes the
+// size checks and hands PCL a header it would act on.
+TEST(CloudIo, HeaderSizesThatOverflowAreRejected) {
+  const std::string fields = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n";
+  // 2^32 x 2^32 wraps to 0 in 64 bits, which matched POINTS 0.
+  EXPECT_THAT(load_error(write_file("wrap.pcd", fields +
+                                                    "WIDTH 4294967296\nHEIGHT 4294967296\n"
+                                                    "POINTS 0\nDATA ascii\n")),
+              HasSubstr("wrap.pcd:4: PCD header declares too many points: WIDTH x HEIGHT = "
+                        "4294967296 x 4294967296, expected at most 1000000000"));
+  // (2^32 - 1)^2 is negative as a signed 64-bit number; without POINTS it became the count.
+  EXPECT_THAT(
+      load_error(write_file("negative.pcd",
+                            fields + "WIDTH 4294967295\nHEIGHT 4294967295\nDATA ascii\n")),
+      HasSubstr("negative.pcd:4: PCD header declares too many points"));
+  EXPECT_THAT(load_error(write_file("points.pcd", fields +
+                                                      "WIDTH 2\nHEIGHT 3\nPOINTS 5\nDATA ascii\n")),
+              HasSubstr("points.pcd:6: PCD header: POINTS (5) is not WIDTH x HEIGHT (6)"));
+  // 2^29 points of 2^35 bytes: the binary size check computed 2^64 = 0 bytes needed.
+  const std::string wide =
+      "FIELDS x y z pad\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 8589934589\n"
+      "WIDTH 536870912\nHEIGHT 1\nPOINTS 536870912\n";
+  EXPECT_THAT(load_error(write_file("wide.pcd", wide + "DATA binary\n")),
+              HasSubstr("wide.pcd:4: PCD header: a point of 34359738368 bytes, expected at most "
+                        "4294967295"));
+  // A point size PCL accepts, times a count that still overflows a 32-bit size.
+  EXPECT_THAT(
+      load_error(write_file("compressed.pcd",
+                            "FIELDS x y z pad\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1073741820\n"
+                            "WIDTH 4\nHEIGHT 1\nPOINTS 4\nDATA binary_compressed\n" +
+                                std::string("\x10\0\0\0\0\0\0\0", 8) + std::string(16, 'a'))),
+      HasSubstr("compressed.pcd:8: truncated or inconsistent compressed PCD data: the header "
+                "needs 4 points x 4294967292 bytes"));
+  // PLY: the binary size check names the element line and what it needs.
+  EXPECT_THAT(
+      load_error(write_file("rows.ply",
+                            "ply\nformat binary_little_endian 1.0\ncomment c\nelement vertex "
+                            "1000000000\nproperty double x\nproperty double y\nproperty double "
+                            "z\nend_header\nabcdefgh")),
+      HasSubstr("rows.ply:4: truncated: element 'vertex' needs 1000000000 rows x 24 bytes, the "
+                "binary data holds 8 bytes"));
+}
+
 TEST(CloudIo, SaveErrors) {
   const std::string dir = temp_dir();
   EXPECT_THROW(save_cloud(dir + "/empty.pcd", {}), ConfigError);
