@@ -19,6 +19,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_set>
@@ -63,6 +64,8 @@ bool has_field(const pcl::PCLPointCloud2& c, const char* name) {
 // the file and, where it helps, the line.
 
 constexpr long long kMaxFilePoints = 1'000'000'000LL;
+// PCL keeps a point's size and the compressed data sizes in 32-bit unsigned fields.
+constexpr long long kMaxPointBytes = 0xFFFFFFFFLL;
 
 [[noreturn]] void fail(const std::string& path, int line, const std::string& message) {
   throw ConfigError(SourceLoc{path, line, 0}, message);
@@ -144,7 +147,8 @@ void check_pcd(const std::string& path, const std::string& bytes) {
   std::vector<std::string> types;
   long long width = -1, height = 1, points = -1;
   std::string data, line;
-  int fields_line = 0;
+  int fields_line = 0, sizes_line = 0, counts_line = 0, width_line = 0, height_line = 0,
+      points_line = 0, data_line = 0;
   while (data.empty() && in.next(line)) {
     const auto t = tokens(line);
     if (t.empty() || t[0][0] == '#') continue;
@@ -169,19 +173,25 @@ void check_pcd(const std::string& path, const std::string& bytes) {
       fields_line = in.line();
     } else if (key == "SIZE") {
       counts_of(sizes);
+      sizes_line = in.line();
     } else if (key == "COUNT") {
       counts_of(counts);
+      counts_line = in.line();
     } else if (key == "TYPE") {
       types = rest;
     } else if (key == "WIDTH") {
       one_count(width);
+      width_line = in.line();
     } else if (key == "HEIGHT") {
       one_count(height);
+      height_line = in.line();
     } else if (key == "POINTS") {
       one_count(points);
+      points_line = in.line();
     } else if (key == "DATA") {
       if (rest.size() != 1) fail(path, in.line(), "DATA must name one encoding");
       data = rest[0];
+      data_line = in.line();
     } else {
       fail(path, in.line(), "not a PCD header line: '" + line.substr(0, 60) + "'");
     }
@@ -196,7 +206,10 @@ void check_pcd(const std::string& path, const std::string& bytes) {
   if (sizes.size() != fields.size() || types.size() != fields.size() ||
       counts.size() != fields.size())
     fail(path, fields_line, "PCD header: FIELDS, SIZE, TYPE and COUNT have different lengths");
+  // Sizes are counts of at most 12 digits (< 10^12), so each product below fits 64 bits; sums
+  // and products of them are bounded before they could overflow.
   long long step = 0, values = 0;
+  const int step_line = counts_line > 0 ? counts_line : sizes_line;
   for (std::size_t i = 0; i < fields.size(); ++i) {
     const long long sz = sizes[i];
     if (!(sz == 1 || sz == 2 || sz == 4 || sz == 8) ||
@@ -204,29 +217,51 @@ void check_pcd(const std::string& path, const std::string& bytes) {
         counts[i] < 1)
       fail(path, fields_line,
            "PCD header: field '" + fields[i] + "' has an invalid SIZE/TYPE/COUNT");
-    step += sz * counts[i];
+    step += sz * counts[i];  // <= 8 x 10^12 more
     values += counts[i];
+    if (step > kMaxPointBytes)
+      fail(path, step_line,
+           "PCD header: a point of " + std::to_string(step) + " bytes, expected at most " +
+               std::to_string(kMaxPointBytes));
   }
   if (width < 0) fail(path, 0, "PCD header has no WIDTH");
-  if (height < 1) fail(path, 0, "PCD header: HEIGHT must be >= 1");
+  if (height < 1) fail(path, height_line, "PCD header: HEIGHT must be >= 1");
+  // width <= kMaxFilePoints / height keeps width * height <= kMaxFilePoints: no overflow.
+  if (width > kMaxFilePoints / height)
+    fail(path, width_line,
+         "PCD header declares too many points: WIDTH x HEIGHT = " + std::to_string(width) + " x " +
+             std::to_string(height) + ", expected at most " + std::to_string(kMaxFilePoints));
   if (points < 0) points = width * height;
   if (points != width * height)
-    fail(path, 0, "PCD header: POINTS (" + std::to_string(points) + ") is not WIDTH x HEIGHT");
-  if (points > kMaxFilePoints) fail(path, 0, "PCD header declares too many points");
+    fail(path, points_line,
+         "PCD header: POINTS (" + std::to_string(points) + ") is not WIDTH x HEIGHT (" +
+             std::to_string(width * height) + ")");
+  // points <= 10^9 and step <= 2^32 - 1: points * step < 2^62 fits 64 bits.
+  const long long need = points * step;
+  const std::string needs = std::to_string(points) + " points x " + std::to_string(step) + " bytes";
   const std::size_t remaining = bytes.size() - in.offset();
   if (data == "ascii") {
+    // values <= step <= 2^32 - 1; a row of more numbers than an int holds cannot be real.
+    if (values > std::numeric_limits<int>::max())
+      fail(path, step_line,
+           "PCD header: " + std::to_string(values) + " values per point, expected at most " +
+               std::to_string(std::numeric_limits<int>::max()) + " for ASCII data");
     check_ascii_rows(path, in, points, static_cast<int>(values), "point");
   } else if (data == "binary") {
-    if (static_cast<long long>(remaining) < points * step)
-      fail(path, 0,
+    if (static_cast<unsigned long long>(remaining) < static_cast<unsigned long long>(need))
+      fail(path, data_line,
            "truncated: binary data holds " + std::to_string(remaining) +
-               " bytes, the header needs " + std::to_string(points * step));
+               " bytes, the header needs " + std::to_string(need) + " (" + needs + ")");
   } else if (data == "binary_compressed") {
     std::uint32_t sizes_le[2] = {0, 0};
-    if (remaining < 8) fail(path, 0, "truncated: compressed data has no size header");
+    if (remaining < 8) fail(path, data_line, "truncated: compressed data has no size header");
     std::memcpy(sizes_le, bytes.data() + in.offset(), 8);
-    if (sizes_le[0] > remaining - 8 || static_cast<long long>(sizes_le[1]) != points * step)
-      fail(path, 0, "truncated or inconsistent compressed PCD data");
+    if (sizes_le[0] > remaining - 8 || static_cast<long long>(sizes_le[1]) != need)
+      fail(path, data_line,
+           "truncated or inconsistent compressed PCD data: the header needs " + needs +
+               ", the data declares " + std::to_string(sizes_le[1]) + " bytes uncompressed (" +
+               std::to_string(sizes_le[0]) + " compressed, " + std::to_string(remaining - 8) +
+               " present)");
   } else {
     fail(path, in.line(), "DATA must be ascii, binary or binary_compressed, got '" + data + "'");
   }
@@ -247,6 +282,7 @@ void check_ply(const std::string& path, const std::string& bytes) {
     long long count = 0;
     int properties = 0;
     long long stride = 0;  // bytes per row, -1 with list properties
+    int line = 0;          // of the element declaration
     bool x = false, y = false, z = false;
   };
   LineReader in(bytes);
@@ -271,6 +307,7 @@ void check_ply(const std::string& path, const std::string& bytes) {
         fail(path, in.line(), "PLY element line must be 'element <name> <count>'");
       if (e.count > kMaxFilePoints) fail(path, in.line(), "PLY element declares too many rows");
       e.name = t[1];
+      e.line = in.line();
       elements.push_back(e);
     } else if (t[0] == "property") {
       if (elements.empty()) fail(path, in.line(), "PLY property before any element");
@@ -302,18 +339,24 @@ void check_ply(const std::string& path, const std::string& bytes) {
   if (!(vertex->x && vertex->y && vertex->z))
     fail(path, 0, "PLY file has no x, y, z vertex properties");
   // Check every element's rows while their layout is known (binary: up to the first list).
+  // Binary: `left` bytes remain for the elements not yet checked; comparing count with
+  // left / stride cannot overflow, however large the header's counts and strides.
   const std::size_t remaining = bytes.size() - in.offset();
-  long long need = 0;
+  std::size_t left = remaining;
   for (auto e = elements.begin(); e != elements.end(); ++e) {
     if (format == "ascii") {
       check_ascii_rows(path, in, e->count, e->stride >= 0 ? e->properties : -1, "PLY");
     } else {
       if (e->stride < 0) break;
-      need += e->count * e->stride;
-      if (static_cast<long long>(remaining) < need)
-        fail(path, 0,
-             "truncated: binary data holds " + std::to_string(remaining) +
-                 " bytes, the header needs at least " + std::to_string(need));
+      if (e->stride == 0) continue;
+      const auto count = static_cast<unsigned long long>(e->count);
+      const auto stride = static_cast<unsigned long long>(e->stride);
+      if (count > left / stride)
+        fail(path, e->line,
+             "truncated: binary data holds " + std::to_string(remaining) + " bytes, element '" +
+                 e->name + "' needs " + std::to_string(e->count) + " rows x " +
+                 std::to_string(e->stride) + " bytes (" + std::to_string(left) + " left for it)");
+      left -= static_cast<std::size_t>(count * stride);
     }
   }
 }

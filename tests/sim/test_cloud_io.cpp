@@ -201,19 +201,17 @@ TEST(CloudIo, MissingAndCorruptFilesGiveConfigErrors) {
 TEST(CloudIo, HeaderSizesThatOverflowAreRejected) {
   const std::string fields = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n";
   // 2^32 x 2^32 wraps to 0 in 64 bits, which matched POINTS 0.
-  EXPECT_THAT(load_error(write_file("wrap.pcd", fields +
-                                                    "WIDTH 4294967296\nHEIGHT 4294967296\n"
-                                                    "POINTS 0\nDATA ascii\n")),
+  EXPECT_THAT(load_error(write_file("wrap.pcd", fields + "WIDTH 4294967296\nHEIGHT 4294967296\n"
+                                                         "POINTS 0\nDATA ascii\n")),
               HasSubstr("wrap.pcd:4: PCD header declares too many points: WIDTH x HEIGHT = "
                         "4294967296 x 4294967296, expected at most 1000000000"));
   // (2^32 - 1)^2 is negative as a signed 64-bit number; without POINTS it became the count.
+  EXPECT_THAT(load_error(write_file("negative.pcd",
+                                    fields + "WIDTH 4294967295\nHEIGHT 4294967295\nDATA ascii\n")),
+              HasSubstr("negative.pcd:4: PCD header declares too many points"));
   EXPECT_THAT(
-      load_error(write_file("negative.pcd",
-                            fields + "WIDTH 4294967295\nHEIGHT 4294967295\nDATA ascii\n")),
-      HasSubstr("negative.pcd:4: PCD header declares too many points"));
-  EXPECT_THAT(load_error(write_file("points.pcd", fields +
-                                                      "WIDTH 2\nHEIGHT 3\nPOINTS 5\nDATA ascii\n")),
-              HasSubstr("points.pcd:6: PCD header: POINTS (5) is not WIDTH x HEIGHT (6)"));
+      load_error(write_file("points.pcd", fields + "WIDTH 2\nHEIGHT 3\nPOINTS 5\nDATA ascii\n")),
+      HasSubstr("points.pcd:6: PCD header: POINTS (5) is not WIDTH x HEIGHT (6)"));
   // 2^29 points of 2^35 bytes: the binary size check computed 2^64 = 0 bytes needed.
   const std::string wide =
       "FIELDS x y z pad\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 8589934589\n"
@@ -235,8 +233,8 @@ TEST(CloudIo, HeaderSizesThatOverflowAreRejected) {
                             "ply\nformat binary_little_endian 1.0\ncomment c\nelement vertex "
                             "1000000000\nproperty double x\nproperty double y\nproperty double "
                             "z\nend_header\nabcdefgh")),
-      HasSubstr("rows.ply:4: truncated: element 'vertex' needs 1000000000 rows x 24 bytes, the "
-                "binary data holds 8 bytes"));
+      HasSubstr("rows.ply:4: truncated: binary data holds 8 bytes, element 'vertex' needs "
+                "1000000000 rows x 24 bytes"));
 }
 
 TEST(CloudIo, SaveErrors) {
