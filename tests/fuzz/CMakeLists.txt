@@ -1,8 +1,8 @@
-# libFuzzer target for the link-board frame parser (issue 8), built with clang++ outside the
-# gcc build: the project compiler is gcc, libFuzzer needs clang. The fuzzer compiles the parser
-# header and the host sources it exercises (board_link, serial_port, core status/diagnostics)
-# with -fsanitize=fuzzer,address,undefined.
+# libFuzzer targets, built with clang++ outside the gcc build: the project compiler is gcc,
+# libFuzzer needs clang. Each target compiles the project sources it exercises with
+# -fsanitize=fuzzer-no-link,address,undefined (docs/fuzzing.md lists the targets).
 #
+# fuzz_link_frame: the link-board frame parser (board_link, serial_port, core status/diagnostics).
 # Target build_fuzz_link_frame builds it (part of ALL); ctest fuzz_link_frame runs it for a bounded time (20 s or 2,000,000 runs, whichever first),
 # starting from tests/fuzz/corpus/link_frame/ (read only; new inputs go to a scratch corpus in the
 # build tree). By hand:
@@ -58,3 +58,121 @@ add_test(NAME fuzz_link_frame
                  -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/
                  ${work_corpus} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/link_frame)
 set_tests_properties(fuzz_link_frame PROPERTIES LABELS fuzz TIMEOUT 90)
+
+# ---- file-parser targets -----------------------------------------------------------------------
+# Project sources are compiled once each with clang (instrumented for libFuzzer, ASan, UBSan)
+# into one static archive per module; a target links its harness against the archives it needs,
+# so the linker takes only the objects the parser reaches. Include directories and definitions
+# come from the gcc module target (transitively, as for the gcc build); system libraries are
+# given per target. Each target's ctest run is bounded (SKINAID_FUZZ_SECONDS, default 10 s) so
+# the whole `fuzz` label stays within about 3 minutes; tools/fuzz.sh runs them for longer.
+set(SKINAID_FUZZ_SECONDS 10 CACHE STRING "seconds per file-parser fuzz target under ctest")
+set(fuzz_cflags -std=c++17 -g -O1 -fno-omit-frame-pointer -fsanitize=address,undefined
+                -fno-sanitize-recover=undefined -w)
+set(fuzz_obj_dir ${CMAKE_CURRENT_BINARY_DIR}/obj)
+file(MAKE_DIRECTORY ${fuzz_obj_dir})
+
+# skinaid_fuzz_archive(<module> <source>...): libfuzz_<module>.a from sources under src/,
+# compiled with the include directories and definitions of skinaid_<module>.
+function(skinaid_fuzz_archive module)
+  set(inc "$<TARGET_PROPERTY:skinaid_${module},INCLUDE_DIRECTORIES>")
+  set(defs "$<TARGET_PROPERTY:skinaid_${module},COMPILE_DEFINITIONS>")
+  set(objects)
+  foreach(src ${ARGN})
+    string(REPLACE "/" "_" stem ${src})
+    set(obj ${fuzz_obj_dir}/${stem}.o)
+    add_custom_command(
+      OUTPUT ${obj}
+      COMMAND ${SKINAID_CLANGXX} ${fuzz_cflags} -fsanitize=fuzzer-no-link
+              "$<$<BOOL:${inc}>:-I$<JOIN:${inc},;-I>>" "$<$<BOOL:${defs}>:-D$<JOIN:${defs},;-D>>"
+              -MD -MF ${obj}.d -c ${PROJECT_SOURCE_DIR}/src/${src} -o ${obj}
+      DEPFILE ${obj}.d
+      DEPENDS ${PROJECT_SOURCE_DIR}/src/${src} ${SKINAID_FUZZ_GENERATED}
+      COMMENT "clang++ (fuzz) src/${src}"
+      COMMAND_EXPAND_LISTS VERBATIM)
+    list(APPEND objects ${obj})
+  endforeach()
+  set(lib ${CMAKE_CURRENT_BINARY_DIR}/libfuzz_${module}.a)
+  add_custom_command(
+    OUTPUT ${lib}
+    COMMAND ${CMAKE_COMMAND} -E rm -f ${lib}
+    COMMAND ${CMAKE_AR} qcs ${lib} ${objects}
+    DEPENDS ${objects}
+    COMMENT "fuzz archive ${module}"
+    VERBATIM)
+endfunction()
+
+# skinaid_fuzz_target(<name> MODULE <module> ARCHIVES <module>... LIBS <lib>...): the harness
+# tests/fuzz/<name>.cpp (include directories of skinaid_<MODULE>), linked with the archives and
+# libraries; build target build_<name> (part of ALL); ctest test <name> (label fuzz) running it
+# for SKINAID_FUZZ_SECONDS from the seed corpus tests/fuzz/corpus/<name without fuzz_>/.
+function(skinaid_fuzz_target name)
+  cmake_parse_arguments(F "" "MODULE" "ARCHIVES;LIBS" ${ARGN})
+  set(inc "$<TARGET_PROPERTY:skinaid_${F_MODULE},INCLUDE_DIRECTORIES>")
+  set(defs "$<TARGET_PROPERTY:skinaid_${F_MODULE},COMPILE_DEFINITIONS>")
+  set(libs)
+  foreach(a ${F_ARCHIVES})
+    list(APPEND libs ${CMAKE_CURRENT_BINARY_DIR}/libfuzz_${a}.a)
+  endforeach()
+  set(bin ${CMAKE_CURRENT_BINARY_DIR}/${name})
+  set(harness ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
+  add_custom_command(
+    OUTPUT ${bin}
+    COMMAND ${SKINAID_CLANGXX} ${fuzz_cflags} -fsanitize=fuzzer
+            "$<$<BOOL:${inc}>:-I$<JOIN:${inc},;-I>>" "$<$<BOOL:${defs}>:-D$<JOIN:${defs},;-D>>"
+            "-DSKINAID_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"" -MD -MF ${bin}.d ${harness}
+            -Wl,--start-group ${libs} -Wl,--end-group ${F_LIBS} -o ${bin}
+    DEPFILE ${bin}.d
+    DEPENDS ${harness} ${libs} ${SKINAID_FUZZ_GENERATED}
+    COMMENT "clang++ libFuzzer target ${name}"
+    COMMAND_EXPAND_LISTS VERBATIM)
+  add_custom_target(build_${name} ALL DEPENDS ${bin})
+  string(REGEX REPLACE "^fuzz_" "" corpus ${name})
+  set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus_work_${corpus})
+  file(MAKE_DIRECTORY ${work})
+  add_test(NAME ${name}
+           COMMAND ${bin} -max_total_time=${SKINAID_FUZZ_SECONDS} -max_len=16384 -timeout=10
+                   -rss_limit_mb=2048 -print_final_stats=1
+                   -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/${name}-
+                   ${work} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus})
+  set_tests_properties(${name} PROPERTIES LABELS fuzz TIMEOUT 90)
+endfunction()
+
+# Generated headers the net sources include (IDL types of topics.hpp).
+set(SKINAID_FUZZ_GENERATED skinaid_net_idl)
+
+skinaid_fuzz_archive(core core/status.cpp core/diagnostics.cpp core/yaml.cpp core/clock.cpp
+                     core/run_log.cpp core/run_log_reader.cpp)
+skinaid_fuzz_archive(model model/geometry.cpp model/model.cpp model/urdf_loader.cpp
+                     model/kinematics.cpp model/robot_config.cpp)
+skinaid_fuzz_archive(skin skin/layout.cpp skin/layout_io.cpp skin/generate.cpp skin/response.cpp)
+skinaid_fuzz_archive(aid aid/params.cpp aid/weight_set.cpp aid/feedback.cpp aid/audio.cpp)
+skinaid_fuzz_archive(perception perception/camera.cpp perception/depth_image.cpp)
+skinaid_fuzz_archive(sim sim/scene.cpp sim/cloud_io.cpp sim/operator.cpp sim/experiment.cpp)
+skinaid_fuzz_archive(hw hw/input_device.cpp hw/evdev_input.cpp hw/hardware_skin.cpp
+                     hw/serial_port.cpp)
+skinaid_fuzz_archive(net net/station_config.cpp net/command_validity.cpp net/topics.cpp
+                     net/si1143_skin.cpp)
+skinaid_fuzz_archive(vision vision/camera_sim.cpp)
+
+set(fuzz_base_libs -lyaml-cpp)
+set(fuzz_urdf_libs -lurdfdom_model -lconsole_bridge -ltinyxml)
+set(fuzz_pcl_libs -lpcl_io -lpcl_common -lboost_filesystem)
+skinaid_fuzz_target(fuzz_urdf MODULE model ARCHIVES model core
+                    LIBS ${fuzz_urdf_libs} ${fuzz_base_libs})
+skinaid_fuzz_target(fuzz_run_log MODULE core ARCHIVES core LIBS ${fuzz_base_libs})
+skinaid_fuzz_target(fuzz_skin_layout MODULE skin ARCHIVES skin model core
+                    LIBS ${fuzz_urdf_libs} ${fuzz_base_libs})
+skinaid_fuzz_target(fuzz_weight_set MODULE aid ARCHIVES aid skin model core
+                    LIBS ${fuzz_urdf_libs} ${fuzz_base_libs})
+skinaid_fuzz_target(fuzz_cloud MODULE sim ARCHIVES sim core LIBS ${fuzz_pcl_libs} ${fuzz_base_libs})
+skinaid_fuzz_target(fuzz_scene MODULE sim ARCHIVES sim core LIBS ${fuzz_pcl_libs} ${fuzz_base_libs})
+skinaid_fuzz_target(fuzz_input_script MODULE hw ARCHIVES hw aid skin model core
+                    LIBS ${fuzz_urdf_libs} ${fuzz_base_libs} -levdev)
+skinaid_fuzz_target(fuzz_evdev MODULE hw ARCHIVES hw aid skin model core
+                    LIBS ${fuzz_urdf_libs} ${fuzz_base_libs} -levdev)
+skinaid_fuzz_target(fuzz_visp_camera MODULE vision ARCHIVES vision core
+                    LIBS -lvisp_core ${fuzz_base_libs})
+skinaid_fuzz_target(fuzz_yaml_config MODULE net
+                    ARCHIVES net sim perception hw aid skin model core
+                    LIBS ${fuzz_urdf_libs} ${fuzz_pcl_libs} ${fuzz_base_libs} -levdev -lddsc)
