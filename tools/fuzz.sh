@@ -7,7 +7,8 @@
 #   BUILD_DIR=out tools/fuzz.sh 600 fuzz_cloud
 #
 # Builds the fuzz targets first (configuring the build directory if it does not exist yet; the
-# targets need clang++ and libclang-rt-dev, see tests/fuzz/CMakeLists.txt). New interesting
+# targets need clang++ and libclang-rt-dev, see tests/fuzz/CMakeLists.txt; FUZZ_NO_BUILD=1
+# skips this, e.g. while another build runs in the same directory). New interesting
 # inputs go to <build>/tests/fuzz/corpus_work_<name>/ (kept between runs), crash reproducers to
 # <build>/tests/fuzz/<target>-crash-* and the full libFuzzer output to
 # <build>/tests/fuzz/logs/<target>.log. Exit status 1 if any target crashed.
@@ -26,9 +27,11 @@ fi
 if [ ! -f "$build_dir/CMakeCache.txt" ]; then
   cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release
 fi
-build_targets=()
-for t in "${targets[@]}"; do build_targets+=("build_$t"); done
-cmake --build "$build_dir" -j "${JOBS:-2}" --target "${build_targets[@]}"
+if [ "${FUZZ_NO_BUILD:-0}" != 1 ]; then
+  build_targets=()
+  for t in "${targets[@]}"; do build_targets+=("build_$t"); done
+  cmake --build "$build_dir" -j "${JOBS:-2}" --target "${build_targets[@]}"
+fi
 
 mkdir -p "$fuzz_dir/logs"
 crashed=0

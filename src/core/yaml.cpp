@@ -40,24 +40,59 @@ YAML::Node load_yaml_file(const std::string& path) {
 
 namespace {
 
+// Bounds of the node walk below. An alias inside its own anchor (`a: &x {b: *x}`) makes the
+// node graph cyclic and nested aliases expand exponentially; configuration files are a few levels
+// deep and a few thousand nodes, so documents beyond these bounds are refused before any reader
+// walks them.
+constexpr int kMaxYamlDepth = 64;
+constexpr std::size_t kMaxYamlNodes = 1'000'000;
+
+struct NodeWalk {
+  const std::string& label;
+  Diagnostics& d;
+  std::size_t nodes = 0;
+};
+
+SourceLoc mark_of(const YAML::Node& node, const std::string& label) {
+  const YAML::Mark m = node.Mark();
+  if (m.is_null()) return SourceLoc{label, 0, 0};
+  return SourceLoc{label, m.line + 1, m.column + 1};
+}
+
 // yaml-cpp keeps duplicate map keys and operator[] silently returns the first: report them.
-void check_duplicate_keys(const YAML::Node& node, const std::string& label, Diagnostics& d) {
+// Also enforces the depth and size bounds. Returns false when a bound stopped the walk.
+bool check_nodes(const YAML::Node& node, int depth, NodeWalk& w) {
+  if (++w.nodes > kMaxYamlNodes) {
+    w.d.add(mark_of(node, w.label), "expected at most " + std::to_string(kMaxYamlNodes) +
+                                        " YAML nodes (aliases expanded), got more");
+    return false;
+  }
+  if (depth > kMaxYamlDepth) {
+    w.d.add(mark_of(node, w.label),
+            "expected at most " + std::to_string(kMaxYamlDepth) +
+                " levels of nesting, got more (an alias used inside its own anchor?)");
+    return false;
+  }
   if (node.IsMap()) {
     std::vector<std::string> seen;
     for (const auto& kv : node) {
       if (kv.first.IsScalar()) {
         const std::string key = kv.first.Scalar();
         if (std::find(seen.begin(), seen.end(), key) != seen.end()) {
-          d.add(SourceLoc{label, kv.first.Mark().line + 1, kv.first.Mark().column + 1},
-                "duplicate key '" + key + "' (only one is allowed)");
+          w.d.add(mark_of(kv.first, w.label), "duplicate key '" + key + "' (only one is allowed)");
         }
         seen.push_back(key);
+      } else if (!check_nodes(kv.first, depth + 1, w)) {
+        return false;
       }
-      check_duplicate_keys(kv.second, label, d);
+      if (!check_nodes(kv.second, depth + 1, w)) return false;
     }
   } else if (node.IsSequence()) {
-    for (const auto& item : node) check_duplicate_keys(item, label, d);
+    for (const auto& item : node) {
+      if (!check_nodes(item, depth + 1, w)) return false;
+    }
   }
+  return true;
 }
 
 }  // namespace
@@ -71,7 +106,8 @@ YAML::Node load_yaml_string(const std::string& text, const std::string& label) {
                       "malformed YAML: " + e.msg);
   }
   Diagnostics d;
-  check_duplicate_keys(root, label, d);
+  NodeWalk walk{label, d};
+  check_nodes(root, 0, walk);
   d.throw_if_any("invalid YAML " + label);
   return root;
 }

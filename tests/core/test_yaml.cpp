@@ -90,3 +90,31 @@ TEST(Yaml, DuplicateKeysAreErrorsWithTheirLine) {
   }
   EXPECT_NO_THROW(load_yaml_string("a: 1\nb: [{c: 1}, {c: 2}]\n", "ok.yaml"));
 }
+
+// An alias inside its own anchor makes yaml-cpp's node graph cyclic; walking it recursed until
+// the stack overflowed. Found by tests/fuzz/fuzz_weight_set.
+TEST(Yaml, RecursiveAliasIsAnErrorNotAStackOverflow) {
+  EXPECT_THAT(thrown([] { load_yaml_string("a: &x {b: *x}\n", "loop.yaml"); }),
+              HasSubstr("loop.yaml:1:"));
+  EXPECT_THAT(thrown([] { load_yaml_string("a: &x [1, *x]\n", "loop.yaml"); }),
+              HasSubstr("expected at most 64 levels of nesting, got more"));
+  // 64 levels are fine.
+  const std::string deep = std::string(63, '[') + std::string(63, ']');
+  EXPECT_NO_THROW(load_yaml_string(deep, "deep.yaml"));
+  EXPECT_THAT(
+      thrown([] { load_yaml_string(std::string(80, '[') + std::string(80, ']'), "d.yaml"); }),
+      HasSubstr("levels of nesting"));
+}
+
+// Nested aliases expand exponentially (10^7 nodes here from a few hundred bytes): refused.
+TEST(Yaml, AliasExpansionIsBounded) {
+  std::string text = "l0: &l0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i <= 7; ++i) {
+    const std::string prev = "*l" + std::to_string(i - 1);
+    text += "l" + std::to_string(i) + ": &l" + std::to_string(i) + " [";
+    for (int k = 0; k < 10; ++k) text += (k ? ", " : "") + prev;
+    text += "]\n";
+  }
+  EXPECT_THAT(thrown([&] { load_yaml_string(text, "laughs.yaml"); }),
+              HasSubstr("expected at most 1000000 YAML nodes (aliases expanded), got more"));
+}
