@@ -138,22 +138,25 @@ function(skinaid_fuzz_target name)
   set_tests_properties(${name} PROPERTIES LABELS fuzz TIMEOUT 90)
 endfunction()
 
-# Generated headers the net sources include (IDL types of topics.hpp).
-set(SKINAID_FUZZ_GENERATED skinaid_net_idl)
+# Generated headers the net sources include (IDL types of topics.hpp); a file dependency (a
+# target name here would make every object out of date on every build).
+set(SKINAID_FUZZ_GENERATED ${PROJECT_BINARY_DIR}/src/skinaid_msgs.h)
 
 skinaid_fuzz_archive(core core/status.cpp core/diagnostics.cpp core/yaml.cpp core/clock.cpp
                      core/run_log.cpp core/run_log_reader.cpp)
 skinaid_fuzz_archive(model model/geometry.cpp model/model.cpp model/urdf_loader.cpp
-                     model/kinematics.cpp model/robot_config.cpp)
+                     model/kinematics.cpp model/robot_config.cpp model/inverse.cpp)
 skinaid_fuzz_archive(skin skin/layout.cpp skin/layout_io.cpp skin/generate.cpp skin/response.cpp)
 skinaid_fuzz_archive(aid aid/params.cpp aid/weight_set.cpp aid/feedback.cpp aid/audio.cpp)
 skinaid_fuzz_archive(perception perception/camera.cpp perception/depth_image.cpp)
-skinaid_fuzz_archive(sim sim/scene.cpp sim/cloud_io.cpp sim/operator.cpp sim/experiment.cpp)
+skinaid_fuzz_archive(sim sim/scene.cpp sim/cloud_io.cpp sim/operator.cpp sim/geometry.cpp)
 skinaid_fuzz_archive(hw hw/input_device.cpp hw/evdev_input.cpp hw/hardware_skin.cpp
-                     hw/serial_port.cpp)
+                     hw/serial_port.cpp hw/i2c.cpp hw/si1143.cpp hw/si1143_emulator.cpp
+                     hw/si1143_feeder.cpp)
 skinaid_fuzz_archive(net net/station_config.cpp net/command_validity.cpp net/topics.cpp
-                     net/si1143_skin.cpp)
-skinaid_fuzz_archive(vision vision/camera_sim.cpp)
+                     net/si1143_skin.cpp net/clock_sync.cpp net/stop_ramp.cpp net/security.cpp)
+skinaid_fuzz_archive(arm arm/visp_eigen.cpp)
+skinaid_fuzz_archive(vision vision/camera_sim.cpp vision/tags.cpp)
 
 set(fuzz_base_libs -lyaml-cpp)
 set(fuzz_urdf_libs -lurdfdom_model -lconsole_bridge -ltinyxml)
@@ -171,8 +174,10 @@ skinaid_fuzz_target(fuzz_input_script MODULE hw ARCHIVES hw aid skin model core
                     LIBS ${fuzz_urdf_libs} ${fuzz_base_libs} -levdev)
 skinaid_fuzz_target(fuzz_evdev MODULE hw ARCHIVES hw aid skin model core
                     LIBS ${fuzz_urdf_libs} ${fuzz_base_libs} -levdev)
-skinaid_fuzz_target(fuzz_visp_camera MODULE vision ARCHIVES vision core
-                    LIBS -lvisp_core ${fuzz_base_libs})
+skinaid_fuzz_target(fuzz_visp_camera MODULE vision ARCHIVES vision arm sim model core
+                    LIBS -lvisp_robot -lvisp_detection -lvisp_core -lapriltag ${fuzz_urdf_libs}
+                         ${fuzz_base_libs})
 skinaid_fuzz_target(fuzz_yaml_config MODULE net
                     ARCHIVES net sim perception hw aid skin model core
-                    LIBS ${fuzz_urdf_libs} ${fuzz_pcl_libs} ${fuzz_base_libs} -levdev -lddsc)
+                    LIBS ${fuzz_urdf_libs} ${fuzz_pcl_libs} ${fuzz_base_libs} -levdev -lddsc
+                         -lssl -lcrypto)

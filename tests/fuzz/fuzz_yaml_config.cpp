@@ -8,8 +8,9 @@
 //   (net/command_validity), hardware skin maps against the asibot5-exp2 and viper850 signal
 //   tables (hw/hardware_skin) and the Si1143 map that follows them (net/si1143_skin), sensor
 //   response models (skin/response), skin placement specs (skin/generate), depth camera models
-//   (perception/camera), operator populations (sim/operator), experiment configurations
-//   (sim/experiment) and hybrid input parameters (hw/input_device).
+//   (perception/camera), operator populations (sim/operator) and hybrid input parameters
+//   (hw/input_device). Not here: experiment configurations (sim/experiment.cpp holds the loader
+//   and the whole experiment runner, which would pull most of the simulator into the target).
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -24,7 +25,6 @@
 #include "skinaid/net/command_validity.hpp"
 #include "skinaid/net/station_config.hpp"
 #include "skinaid/perception/camera.hpp"
-#include "skinaid/sim/experiment.hpp"
 #include "skinaid/sim/operator.hpp"
 #include "skinaid/skin/generate.hpp"
 #include "skinaid/skin/layout_io.hpp"
@@ -56,7 +56,6 @@ enum Loader {
   kSkinSpec,
   kCameraModel,
   kPopulation,
-  kExperiment,
   kHybridParams,
   kLoaderCount
 };
@@ -99,9 +98,6 @@ void run(int loader, const std::string& path) {
     case kPopulation:
       (void)sim::load_population(path);
       break;
-    case kExperiment:
-      (void)sim::load_experiment_config(path);
-      break;
     case kHybridParams:
       (void)hw::load_hybrid_params(path);
       break;
@@ -126,8 +122,6 @@ const char* dir_of(int loader) {
       return "calib/cameras";
     case kPopulation:
       return "calib/operators";
-    case kExperiment:
-      return "calib/experiments";
     default:
       return "calib/stations";
   }

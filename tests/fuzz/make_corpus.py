@@ -142,8 +142,6 @@ YAML_LOADERS = [
     ("spec", ["calib/skins/viper850.spec.yaml", "calib/skins/asibot5-exp2.spec.yaml"]),
     ("camera", ["calib/cameras/kinect-v1.yaml", "calib/cameras/pmd-nano.yaml"]),
     ("population", ["calib/operators/population.yaml"]),
-    ("experiment", ["calib/experiments/exp1.yaml", "calib/experiments/exp2.yaml",
-                    "calib/experiments/exp1-servo.yaml"]),
     ("hybrid", ["calib/stations/operator.yaml"]),
 ]
 files = {}

@@ -1,4 +1,4 @@
-# Operator station: input device -> hybrid mapping -> commands (rt/skinaid/cmd) at a rate, with
+# Operator station: input device -> hybrid mapping -> commands (rt/skinaid/cmd) at a rate, with
 # sequence numbers, send time, time-to-live and enable; aid feedback -> haptic force and the
 # status line. Cyclone DDS over loopback.
 # Run: skinaid operator --config calib/stations/operator.yaml
