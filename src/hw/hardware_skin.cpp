@@ -272,7 +272,8 @@ HardwareSkinConfig load_hardware_skin(const std::string& path, const SignalTable
   Diagnostics d;
   YamlReader r(path, d);
   HardwareSkinConfig out;
-  const YAML::Node hs = root["hardware_skin"];
+  // operator[] on a scalar or list root throws YAML::BadSubscript: check the root first.
+  const YAML::Node hs = root.IsMap() ? root["hardware_skin"] : YAML::Node();
   if (!hs) {
     d.add(r.loc(root), "expected a top-level 'hardware_skin:' map");
     d.throw_if_any(path);

@@ -149,7 +149,8 @@ skinaid_fuzz_archive(model model/geometry.cpp model/model.cpp model/urdf_loader.
 skinaid_fuzz_archive(skin skin/layout.cpp skin/layout_io.cpp skin/generate.cpp skin/response.cpp)
 skinaid_fuzz_archive(aid aid/params.cpp aid/weight_set.cpp aid/feedback.cpp aid/audio.cpp)
 skinaid_fuzz_archive(perception perception/camera.cpp perception/depth_image.cpp)
-skinaid_fuzz_archive(sim sim/scene.cpp sim/cloud_io.cpp sim/operator.cpp sim/geometry.cpp)
+skinaid_fuzz_archive(sim sim/scene.cpp sim/cloud_io.cpp sim/operator.cpp sim/geometry.cpp
+                     sim/delay.cpp)
 skinaid_fuzz_archive(hw hw/input_device.cpp hw/evdev_input.cpp hw/hardware_skin.cpp
                      hw/serial_port.cpp hw/i2c.cpp hw/si1143.cpp hw/si1143_emulator.cpp
                      hw/si1143_feeder.cpp)
@@ -175,7 +176,8 @@ skinaid_fuzz_target(fuzz_input_script MODULE hw ARCHIVES hw aid skin model core
 skinaid_fuzz_target(fuzz_evdev MODULE hw ARCHIVES hw aid skin model core
                     LIBS ${fuzz_urdf_libs} ${fuzz_base_libs} -levdev)
 skinaid_fuzz_target(fuzz_visp_camera MODULE vision ARCHIVES vision arm sim model core
-                    LIBS -lvisp_robot -lvisp_detection -lvisp_core -lapriltag ${fuzz_urdf_libs}
+                    LIBS -lvisp_robot -lvisp_vision -lvisp_detection -lvisp_core -lapriltag ${fuzz_pcl_libs}
+                         ${fuzz_urdf_libs}
                          ${fuzz_base_libs})
 skinaid_fuzz_target(fuzz_yaml_config MODULE net
                     ARCHIVES net sim perception hw aid skin model core

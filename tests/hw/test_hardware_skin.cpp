@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <string>
@@ -326,4 +327,18 @@ TEST(HardwareSkinFile, BadEntriesNameFileAndLine) {
   }
   EXPECT_THROW(hw::load_hardware_skin(write_file("no_hw_skin.yaml", "other: 1\n"), signals),
                ConfigError);
+}
+
+// A file whose root is not a map (a scalar, a list) is a ConfigError, not a YAML::BadSubscript
+// escaping the loader. Found by tests/fuzz/fuzz_yaml_config.
+TEST(HardwareSkin, NonMapRootIsAConfigError) {
+  hw::SignalTable signals;
+  signals.proximity_names = {"p0"};
+  signals.proximity_links = {0};
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  for (const char* text : {"\x06\n", "just a scalar\n", "- 1\n- 2\n"}) {
+    const std::string path = dir + "/non_map_hw_skin.yaml";
+    std::ofstream(path) << text;
+    EXPECT_THROW(hw::load_hardware_skin(path, signals), ConfigError) << text;
+  }
 }
