@@ -183,3 +183,9 @@ skinaid_fuzz_target(fuzz_yaml_config MODULE net
                     ARCHIVES net sim perception hw aid skin model core
                     LIBS ${fuzz_urdf_libs} ${fuzz_pcl_libs} ${fuzz_base_libs} -levdev -lddsc
                          -lssl -lcrypto)
+
+# Outside input on the network: operator command samples through the gate, the stop ramp and
+# the stop envelope; clock-sync replies through PeerClockSync. Both check the safety invariants
+# on every record (a violation traps); corpora written by hand (tests/fuzz/corpus/*/).
+skinaid_fuzz_target(fuzz_command_gate MODULE net ARCHIVES net sim core LIBS ${fuzz_base_libs})
+skinaid_fuzz_target(fuzz_time_sync MODULE net ARCHIVES net core LIBS ${fuzz_base_libs})
