@@ -27,6 +27,9 @@ robot: ../robots/asibot5.yaml
 layout: ../skins/asibot5-exp2.yaml
 scene: ../../scenes/fridge/scene.yaml
 aid: ../aid/paper-exp2.yaml
+# The emulated boards report seeded random values, not distances: the speed-and-separation
+# envelope (on by default in the robot station) would read them as obstacles. Off here.
+ssm: {enabled: false}
 control:
   rate: 200          # control ticks [Hz]
   sensor_rate: 50    # proximity sensors [Hz]

@@ -409,6 +409,9 @@ std::vector<Eigen::Vector3f> load_cloud(const std::string& path) {
   if (n > 0 && blob.data.size() < n * blob.point_step)
     throw ConfigError(where, std::string(kind) + " file is truncated");
   pcl::PointCloud<pcl::PointXYZ> cloud;
+  // No points: an empty cloud. (PCL's conversion indexes point 0 of the empty output when the
+  // header says 0 points but data follows.)
+  if (n == 0) return {};
   {
     QuietPcl quiet;
     pcl::fromPCLPointCloud2(blob, cloud);

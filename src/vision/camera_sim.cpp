@@ -271,8 +271,15 @@ vpCameraParameters load_visp_camera(const std::string& path, const std::string& 
     throw ConfigError(SourceLoc{path, 0, 0}, "camera file not found: " + path);
   vpXmlParserCamera parser;
   vpCameraParameters cam;
-  if (parser.parse(cam, path, name, model, static_cast<unsigned int>(width),
-                   static_cast<unsigned int>(height)) != vpXmlParserCamera::SEQUENCE_OK)
+  int parsed = vpXmlParserCamera::SEQUENCE_ERROR;
+  try {  // ViSP throws vpException for malformed values (e.g. a number that is not one)
+    parsed = parser.parse(cam, path, name, model, static_cast<unsigned int>(width),
+                          static_cast<unsigned int>(height));
+  } catch (const std::exception& e) {
+    throw ConfigError(SourceLoc{path, 0, 0},
+                      "cannot read camera '" + name + "' from " + path + ": " + e.what());
+  }
+  if (parsed != vpXmlParserCamera::SEQUENCE_OK)
     throw ConfigError(SourceLoc{path, 0, 0}, "no camera '" + name + "' of " +
                                                  std::to_string(width) + "x" +
                                                  std::to_string(height) + " px with a " +

@@ -196,10 +196,31 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_net: robot not matched\n");
     return 1;
   }
-  // Publish at `rate`; small alternating velocity so the arm keeps moving inside its limits.
+  // Announce the operator session (enable released) until the robot's feedback names it.
   CommandMsg c{};
   c.command.header.frame_id = const_cast<char*>("ee");
   c.ttl_ns = 250000000u;
+  c.session = 0xbe9c;
+  c.enable = false;
+  bool announced = false;
+  for (std::uint64_t seq = 1; !announced && since(t_wait) < 60; ++seq) {
+    c.sequence_number = seq;
+    c.send_time = to_time_msg_ns(dds_time());
+    c.command.header.stamp = c.send_time;
+    (void)cmd.write(c);
+    (void)ws.wait(0.02);
+    (void)serve();
+    for (;;) {
+      bool taken = false;
+      if (fb.take(taken) != Status::kOk || !taken) break;
+      announced = announced || fb.sample().session == c.session;
+    }
+  }
+  if (!announced) {
+    std::fprintf(stderr, "bench_net: the robot did not adopt the session\n");
+    return 1;
+  }
+  // Publish at `rate`; small alternating velocity so the arm keeps moving inside its limits.
   c.enable = true;
   std::map<std::uint64_t, bool> sent;
   timespec next;

@@ -53,7 +53,7 @@ add_custom_target(build_fuzz_link_frame ALL DEPENDS ${fuzz_bin})
 set(work_corpus ${CMAKE_CURRENT_BINARY_DIR}/corpus_work)
 file(MAKE_DIRECTORY ${work_corpus})
 add_test(NAME fuzz_link_frame
-         COMMAND ${fuzz_bin} -max_total_time=20 -runs=2000000 -max_len=1024 -timeout=10
+         COMMAND ${fuzz_bin} -seed=1 -max_total_time=20 -runs=2000000 -max_len=1024 -timeout=10
                  -rss_limit_mb=1024 -print_final_stats=1
                  -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/
                  ${work_corpus} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/link_frame)
@@ -131,7 +131,7 @@ function(skinaid_fuzz_target name)
   set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus_work_${corpus})
   file(MAKE_DIRECTORY ${work})
   add_test(NAME ${name}
-           COMMAND ${bin} -max_total_time=${SKINAID_FUZZ_SECONDS} -max_len=16384 -timeout=10
+           COMMAND ${bin} -seed=1 -max_total_time=${SKINAID_FUZZ_SECONDS} -max_len=16384 -timeout=10
                    -rss_limit_mb=2048 -print_final_stats=1
                    -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/${name}-
                    ${work} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus})

@@ -115,6 +115,25 @@ TEST(OperatorLoop, PitchFeedbackMatchesTheStylusPitchThroughTheRobotModel) {
     (void)ws.wait(0.01);
   }
   ASSERT_GE(js_writer.matched_readers(), 1);
+  // The robot's feedback names the operator's session (else the operator holds enable
+  // released, announcing it): one sample, in the loop's reader before the first tick.
+  TypedWriter<AidFeedbackMsg> fb_writer(robot, topic::kAidFeedback, Qos::feedback());
+  for (int i = 0; i < 300 && fb_writer.matched_readers() < 1; ++i) {
+    WaitSet ws(robot);
+    (void)ws.wait(0.01);
+  }
+  ASSERT_GE(fb_writer.matched_readers(), 1);
+  AidFeedbackMsg fb{};
+  fb.header.frame_id = const_cast<char*>("ee");
+  fb.session = loop.last_command().session;
+  fb.at_rest = true;
+  ASSERT_EQ(fb_writer.write(fb), Status::kOk);
+  {
+    WaitSet ws(op);
+    ws.attach(loop.feedback().raw());
+    for (int i = 0; i < 300 && loop.feedback().raw().available() < 1; ++i) (void)ws.wait(0.01);
+  }
+  ASSERT_GE(loop.feedback().raw().available(), 1);
 
   double now = 1000.0, t = 0.0;
   std::uint64_t k = 0;

@@ -278,7 +278,9 @@ TEST(SecurityStation, RemoteIdentityWithoutCommandPermissionMovesNothing) {
     EXPECT_EQ(intr.wait_exit(20), 0) << slurp(tmp_path("intruder.err"));
     ASSERT_NE(summary, "") << intr.all() << slurp(tmp_path("intruder.err"));
     EXPECT_GT(field(summary, "sent"), 100.0) << summary;  // its writer existed and wrote
-    EXPECT_GT(field(summary, "enabled"), 100.0) << summary;
+    // Its session was never adopted (no sample reached the gate), so the robot's feedback
+    // never named it and the operator software held enable released throughout.
+    EXPECT_EQ(field(summary, "enabled"), 0.0) << summary;
     // It authenticated (same CA) and may use the clock-sync topics: it answered the robot.
     EXPECT_GT(field(summary, "syncs"), 0.0) << summary;
     // The robot's access control refused its command writer.

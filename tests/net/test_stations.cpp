@@ -395,6 +395,7 @@ TEST(Stations, PushIntoTheCanIsLimitedByTheAidAndTheOperatorIsTold) {
       << "/skins/asibot5-exp1.yaml\nscene: " << calib
       << "/../scenes/fridge/scene.yaml\naid: " << calib
       << "/aid/paper-exp1.yaml\nq0: [0.0, 0.985, 2.043, -1.457, 0.0]\n"
+      << "ssm: {enabled: false}\n"  // the learned aid alone: the envelope would stop short
       << "control: {rate: 200, duration: 90}\nlog: " << rlog << "\n";
   }
   {
@@ -851,7 +852,7 @@ TEST(Stations, BoardSkinFaultStopsTheArmUntilTheOperatorReinitialises) {
       << "/skins/asibot5-exp2.yaml\nscene: " << calib
       << "/../scenes/fridge/scene.yaml\naid: " << calib << "/aid/paper-exp2.yaml\n"
       << "q0: [0.0, 0.6, 1.2, -0.25, 0.0]\ncontrol: {rate: 200, duration: 120}\nlog: " << rlog
-      << "\n";
+      << "\nssm: {enabled: false}\n";  // the emulated boards' values are not distances
   }
   {
     std::ofstream f(op_yaml);

@@ -237,6 +237,16 @@ TEST(CloudIo, HeaderSizesThatOverflowAreRejected) {
                 "1000000000 rows x 24 bytes"));
 }
 
+// Found by fuzz_cloud: a header with 0 points but data after it made PCL's conversion index point
+// 0 of an empty cloud (undefined behaviour); it is an empty cloud.
+TEST(CloudIo, ZeroPointsWithTrailingDataIsAnEmptyCloud) {
+  const std::string pcd = write_file(
+      "zero.pcd",
+      "VERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\nWIDTH 0\n"
+      "HEIGHT 1\nPOINTS 0\nDATA ascii\n1 2 3 4278190335\n");
+  EXPECT_TRUE(load_cloud(pcd).empty());
+}
+
 TEST(CloudIo, SaveErrors) {
   const std::string dir = temp_dir();
   EXPECT_THROW(save_cloud(dir + "/empty.pcd", {}), ConfigError);

@@ -168,6 +168,26 @@ TEST(TagDetector, TagsOnTheFridgeCansIdentifyTheTarget) {
   EXPECT_TRUE(found) << seen.size() << " tags seen, not tag 3";
 }
 
+// Found by fuzz_visp_camera: a malformed number makes ViSP's parser throw vpException, which
+// escaped load_visp_camera; now a ConfigError naming the file and the camera.
+TEST(VispCamera, MalformedNumberIsAConfigErrorNotAnEscapedVispException) {
+  const std::string path = ::testing::TempDir() + "/skinaid_bad_camera.xml";
+  {
+    std::ofstream f(path);
+    f << "<?xml version=\"1.0\"?>\n<root>\n  <camera>\n    <name>hand_rgb</name>\n"
+      << "    <image_width>640</image_width>\n    <image_height>480</image_height>\n"
+      << "    <model>\n      <type>perspectiveProjWithoutDistortion</type>\n"
+      << "      <px>\xff\xff\xff601</px>\n      <py>600</py>\n      <u0>319.5</u0>\n"
+      << "      <v0>239.5</v0>\n    </model>\n  </camera>\n</root>\n";
+  }
+  try {
+    load_visp_camera(path, "hand_rgb", 640, 480);
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
+
 TEST(VispCamera, FileErrorsNameTheFileAndCamera) {
   const vpCameraParameters cam = hand_camera();
   EXPECT_DOUBLE_EQ(cam.get_px(), 600.0);
