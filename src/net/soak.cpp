@@ -429,7 +429,8 @@ struct EventLog {
             prune(rest_times);
             rest_times.push_back(t);
           }
-          if (line.rfind("robot: stop", 0) == 0 || line.find("fault reason=") != std::string::npos) {
+          if (line.rfind("robot: stop", 0) == 0 ||
+              line.find("fault reason=") != std::string::npos) {
             prune(stop_times);
             stop_times.push_back(t);
           }

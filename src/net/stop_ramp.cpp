@@ -160,18 +160,14 @@ double speed_of(const double* v, std::size_t n) noexcept {
 }  // namespace
 
 Status StopEnvelope::pass(double* v, std::size_t n) noexcept {
-  if (n != axes_ || v == nullptr) return Status::kSizeMismatch;
-  const double s = speed_of(v, n);
-  if (!std::isfinite(s)) {
-    for (std::size_t i = 0; i < n; ++i) v[i] = 0.0;
-    envelope_ = 0.0;
-    return Status::kNonFinite;
-  }
-  envelope_ = s;
-  return Status::kOk;
+  return apply(v, n, false);
 }
 
 Status StopEnvelope::limit(double* v, std::size_t n) noexcept {
+  return apply(v, n, true);
+}
+
+Status StopEnvelope::apply(double* v, std::size_t n, bool stopping) noexcept {
   if (n != axes_ || v == nullptr) return Status::kSizeMismatch;
   const double s = speed_of(v, n);
   if (!std::isfinite(s)) {
@@ -179,7 +175,7 @@ Status StopEnvelope::limit(double* v, std::size_t n) noexcept {
     envelope_ = 0.0;
     return Status::kNonFinite;
   }
-  if (s > envelope_) {
+  if (stopping && s > envelope_) {
     const double k = envelope_ > 0.0 ? envelope_ / s : 0.0;
     for (std::size_t i = 0; i < n; ++i) v[i] *= k;
     // Rounding may leave the scaled speed a hair above E: keep E as the bound itself.

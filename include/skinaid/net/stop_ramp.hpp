@@ -127,6 +127,8 @@ class StopEnvelope {
   std::size_t axes() const noexcept { return axes_; }
 
  private:
+  Status apply(double* v, std::size_t n, bool stopping) noexcept;
+
   std::size_t axes_;
   double envelope_ = 0.0;
 };
