@@ -81,11 +81,14 @@ function(skinaid_fuzz_archive module)
   foreach(src ${ARGN})
     string(REPLACE "/" "_" stem ${src})
     set(obj ${fuzz_obj_dir}/${stem}.o)
+    # The depfile must name the output as ninja does (relative to the build tree), or every
+    # build would think it out of date.
+    file(RELATIVE_PATH obj_rel ${CMAKE_BINARY_DIR} ${obj})
     add_custom_command(
       OUTPUT ${obj}
       COMMAND ${SKINAID_CLANGXX} ${fuzz_cflags} -fsanitize=fuzzer-no-link
               "$<$<BOOL:${inc}>:-I$<JOIN:${inc},;-I>>" "$<$<BOOL:${defs}>:-D$<JOIN:${defs},;-D>>"
-              -MD -MF ${obj}.d -c ${PROJECT_SOURCE_DIR}/src/${src} -o ${obj}
+              -MD -MF ${obj}.d -MT ${obj_rel} -c ${PROJECT_SOURCE_DIR}/src/${src} -o ${obj}
       DEPFILE ${obj}.d
       DEPENDS ${PROJECT_SOURCE_DIR}/src/${src} ${SKINAID_FUZZ_GENERATED}
       COMMENT "clang++ (fuzz) src/${src}"
@@ -115,12 +118,13 @@ function(skinaid_fuzz_target name)
     list(APPEND libs ${CMAKE_CURRENT_BINARY_DIR}/libfuzz_${a}.a)
   endforeach()
   set(bin ${CMAKE_CURRENT_BINARY_DIR}/${name})
+  file(RELATIVE_PATH bin_rel ${CMAKE_BINARY_DIR} ${bin})
   set(harness ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
   add_custom_command(
     OUTPUT ${bin}
     COMMAND ${SKINAID_CLANGXX} ${fuzz_cflags} -fsanitize=fuzzer
             "$<$<BOOL:${inc}>:-I$<JOIN:${inc},;-I>>" "$<$<BOOL:${defs}>:-D$<JOIN:${defs},;-D>>"
-            "-DSKINAID_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"" -MD -MF ${bin}.d ${harness}
+            "-DSKINAID_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"" -MD -MF ${bin}.d -MT ${bin_rel} ${harness}
             -Wl,--start-group ${libs} -Wl,--end-group ${F_LIBS} -o ${bin}
     DEPFILE ${bin}.d
     DEPENDS ${harness} ${libs} ${SKINAID_FUZZ_GENERATED}
