@@ -9,23 +9,15 @@
 #include <cstdint>
 #include <cstring>
 
+#include "fuzz_bytes.hpp"
+
 #include "skinaid/net/clock_sync.hpp"
 
 namespace {
 
 using namespace skinaid::net;
-
-template <typename T>
-T take(const std::uint8_t*& p) {
-  T v;
-  std::memcpy(&v, p, sizeof v);
-  p += sizeof v;
-  return v;
-}
-
-void require(bool ok) {
-  if (!ok) __builtin_trap();
-}
+using skinaid::fuzz::require;
+using skinaid::fuzz::take;
 
 }  // namespace
 
