@@ -58,6 +58,10 @@ bool SoakSummary::passed() const noexcept {
 
 namespace {
 
+// Resident memory is judged from the first report at or after this run time [s]: the first
+// minutes fill DDS pools, depth buffers and caches. Shorter runs report memory, not judge it.
+constexpr double kMemoryWarmup = 300.0;
+
 void check_params(const SoakParams& p) {
   Diagnostics d;
   if (!(std::isfinite(p.hours) && p.hours > 0.0))
@@ -195,10 +199,7 @@ SoakSummary run_simulated_soak(const SoakParams& sp, std::FILE* out) {
   };
   for (long k = 0; k < ticks; ++k) {
     const double now = static_cast<double>(k) * dt;
-    if (k == report_every) {  // warm-up over: count from here
-      measuring = true;
-      sum.rss_first_kb = resident_kb();
-    }
+    if (k == report_every) measuring = true;  // allocations: counted from the first report
     // Schedule a fault in a pressed phase long enough to see its effect.
     const double t_sess = now - session_start;
     if (active < 0 && now >= next_fault) {
@@ -308,6 +309,7 @@ SoakSummary run_simulated_soak(const SoakParams& sp, std::FILE* out) {
     }
     if (k % report_every == 0 && k > 0) {
       const double rss = resident_kb();
+      if (sum.rss_first_kb <= 0.0 && now >= kMemoryWarmup) sum.rss_first_kb = rss;
       sum.rss_max_kb = std::max(sum.rss_max_kb, rss);
       report_line(out, now, sum.ticks, rss, loop_allocs, 0, sum.faults, " clock=simulated");
     }
@@ -660,11 +662,11 @@ SoakSummary run_soak(const SoakParams& sp, std::FILE* out) {
     }
     if (t >= next_report) {
       if (first_report) {
-        probe.measuring.store(true);  // warm-up over
-        sum.rss_first_kb = resident_kb();
+        probe.measuring.store(true);  // allocations: counted from the first report
         first_report = false;
       }
       const double rss = resident_kb();
+      if (sum.rss_first_kb <= 0.0 && t >= kMemoryWarmup) sum.rss_first_kb = rss;
       sum.rss_max_kb = std::max(sum.rss_max_kb, rss);
       char extra[160];
       {

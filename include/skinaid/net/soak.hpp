@@ -23,7 +23,8 @@
 //! becomes the command in force. They report once per report_period: resident memory,
 //! allocations on the control thread, overruns, command latency percentiles (real time) and
 //! the faults handled. A run passes when every fault was handled, the loop allocated nothing
-//! after the first report, and resident memory stayed within 1 % of the first report's.
+//! after the first report, and resident memory stayed within 1 % of the first report at or
+//! after 5 minutes of run time (the warm-up; a shorter run does not judge memory).
 
 #include <cstdint>
 #include <cstdio>
@@ -60,7 +61,9 @@ struct SoakSummary {
   long ticks = 0;                      //!< control ticks
   long overruns = 0;                   //!< ticks that started late (real time)
   std::uint64_t loop_allocations = 0;  //!< control-thread allocations after the first report
-  double rss_first_kb = 0.0, rss_last_kb = 0.0, rss_max_kb = 0.0;  //!< resident memory [KiB]
+  //! resident memory [KiB]: at the first report after the warm-up (0: run too short), at the
+  //! end, and the largest reported
+  double rss_first_kb = 0.0, rss_last_kb = 0.0, rss_max_kb = 0.0;
   double latency_p50 = 0.0, latency_p95 = 0.0, latency_p99 = 0.0;  //!< command latency [s]
   std::vector<SoakFault> faults;
   //! Every fault handled, no loop allocation after the first report, memory within 1 %.
