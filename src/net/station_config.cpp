@@ -419,9 +419,26 @@ RobotStationParams load_robot_station_params(const std::string& path) {
   RobotStationParams p;
   if (!r.expect_map(root, "robot station")) diag.throw_if_any("invalid robot station " + path);
   r.reject_unknown_keys(root, "robot station",
-                        {"station", "produced_by", "date", "units", "dds", "security", "arm",
-                         "skin", "depth", "robot", "layout", "scene", "aid", "sensors", "weights",
-                         "q0", "control", "log", "command_validity", "ssm"});
+                        {"station",
+                         "produced_by",
+                         "date",
+                         "units",
+                         "dds",
+                         "security",
+                         "arm",
+                         "skin",
+                         "depth",
+                         "robot",
+                         "layout",
+                         "scene",
+                         "aid",
+                         "sensors",
+                         "weights",
+                         "q0",
+                         "control",
+                         "log",
+                         "command_validity",
+                         "ssm"});
   std::string station;
   if (r.read(root, "station", "robot station", station) && station != "robot")
     r.error(root["station"], "station", "station must be 'robot', got '" + station + "'");
