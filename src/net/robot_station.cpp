@@ -467,7 +467,6 @@ struct VpBackend {
 // The station's speed-and-separation envelope (station `ssm:`, on by default) over the aid
 // file's: its timings are the station's sensor and control periods.
 aid::AidParams with_station_ssm(aid::AidParams a, const RobotStationParams& p) {
-  if (!p.ssm_configured) return a;
   a.ssm = p.ssm;
   a.ssm.sensor_period = 1.0 / p.sensor_rate;
   a.ssm.loop_period = 1.0 / p.control_rate;
@@ -973,7 +972,10 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
   double next_insecure_warning = t_start;  // security.insecure: at start, then every 10 s
   for (long k = 0; !stop.load(std::memory_order_relaxed); ++k) {
     // Injected faults first: an injected stall holds the loop before this tick's stamp.
-    s.injected_faults(s.clock.now(), s.clock.now() - t_start);
+    {
+      const double t_fault = s.clock.now();
+      s.injected_faults(t_fault, t_fault - t_start);
+    }
     const double now = s.clock.now();
     const std::int64_t tick_ns = Impl::mono_ns();
     s.last_tick_ns.store(tick_ns, std::memory_order_relaxed);

@@ -200,13 +200,12 @@ struct RobotStationParams {
   //! `ssm:` the speed-and-separation envelope after the learned limiter (aid/ssm.hpp), on by
   //! default in the station (keys enabled, latency [s], stop_deceleration [m/s^2],
   //! uncertainty [m], contact; the sensor and loop periods are the station's). It replaces the
-  //! aid file's ssm section; ssm_configured false keeps the aid file's (tests).
+  //! aid file's ssm section.
   aid::SsmParams ssm = [] {
     aid::SsmParams s;
     s.enabled = true;
     return s;
   }();
-  bool ssm_configured = true;
 };
 
 //! calib/stations/operator.yaml
