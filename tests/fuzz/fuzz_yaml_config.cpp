@@ -9,8 +9,8 @@
 //   tables (hw/hardware_skin) and the Si1143 map that follows them (net/si1143_skin), sensor
 //   response models (skin/response), skin placement specs (skin/generate), depth camera models
 //   (perception/camera), operator populations (sim/operator) and hybrid input parameters
-//   (hw/input_device). Not here: experiment configurations (sim/experiment.cpp holds the loader
-//   and the whole experiment runner, which would pull most of the simulator into the target).
+//   (hw/input_device) and experiment configurations (sim/experiment; the loader only, the
+//   experiment is not run).
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -25,6 +25,7 @@
 #include "skinaid/net/command_validity.hpp"
 #include "skinaid/net/station_config.hpp"
 #include "skinaid/perception/camera.hpp"
+#include "skinaid/sim/experiment.hpp"
 #include "skinaid/sim/operator.hpp"
 #include "skinaid/skin/generate.hpp"
 #include "skinaid/skin/layout_io.hpp"
@@ -57,6 +58,7 @@ enum Loader {
   kCameraModel,
   kPopulation,
   kHybridParams,
+  kExperiment,
   kLoaderCount
 };
 
@@ -101,6 +103,9 @@ void run(int loader, const std::string& path) {
     case kHybridParams:
       (void)hw::load_hybrid_params(path);
       break;
+    case kExperiment:
+      (void)sim::load_experiment_config(path);
+      break;
   }
 }
 
@@ -122,6 +127,8 @@ const char* dir_of(int loader) {
       return "calib/cameras";
     case kPopulation:
       return "calib/operators";
+    case kExperiment:
+      return "calib/experiments";
     default:
       return "calib/stations";
   }

@@ -95,8 +95,11 @@ def repo(rel):
 def write_corpus(target, files):
     d = os.path.join(CORPUS, target)
     os.makedirs(d, exist_ok=True)
+    # Seeds this script does not write (reproducers of fixed crashes, crash-*, and edge cases
+    # written by hand, *-edge-*) are kept; everything else is rewritten from calib/.
     for old in os.listdir(d):
-        os.remove(os.path.join(d, old))
+        if not old.startswith("crash-") and "-edge-" not in old or old in files:
+            os.remove(os.path.join(d, old))
     for name, data in files.items():
         with open(os.path.join(d, name), "wb") as f:
             f.write(data)
@@ -143,6 +146,8 @@ YAML_LOADERS = [
     ("camera", ["calib/cameras/kinect-v1.yaml", "calib/cameras/pmd-nano.yaml"]),
     ("population", ["calib/operators/population.yaml"]),
     ("hybrid", ["calib/stations/operator.yaml"]),
+    ("experiment", ["calib/experiments/exp1.yaml", "calib/experiments/exp2.yaml",
+                    "calib/experiments/exp1-servo.yaml"]),
 ]
 files = {}
 for index, (name, paths) in enumerate(YAML_LOADERS):

@@ -9,8 +9,13 @@ dds:
   domain: 0
   config: cyclone-two-machines.xml
   partition: ""
+# DDS Security is on: the stations talk over a real network (cyclone-two-machines.xml), so
+# commands and feedback are authenticated, access-controlled and encrypted. Create the keystore
+# once and copy it to both machines (calib/stations/keystore next to this file):
+#   skinaid security init calib/stations/keystore --domain 0
+# (the robot station refuses this network with security off unless `insecure: true` is set.)
 security:
-  enabled: false
+  enabled: true
   dir: keystore
 input:
   device: scripted            # scripted | keyboard | evdev | spacemouse
