@@ -14,6 +14,7 @@ endif()
 option(BUILD_SHARED_LIBS "Build the skinaid module libraries as shared libraries" ON)
 option(SKINAID_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SKINAID_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(SKINAID_BUILD_FUZZ "Build the libFuzzer targets (needs clang++ and libclang-rt-dev)" ON)
 option(SKINAID_BUILD_TOOLS "Build the skinaid command-line program" ON)
 
 include(GNUInstallDirs)

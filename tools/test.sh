@@ -43,7 +43,7 @@ sanitizer_build() {
     local args=(-S "$root" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
       "-DCMAKE_CXX_FLAGS=$flags" "-DCMAKE_C_FLAGS=$flags"
       "-DCMAKE_EXE_LINKER_FLAGS=$flags" "-DCMAKE_SHARED_LINKER_FLAGS=$flags"
-      -DSKINAID_BUILD_BENCHMARKS=OFF)
+      -DSKINAID_BUILD_BENCHMARKS=OFF -DSKINAID_BUILD_FUZZ=OFF)
     command -v ccache >/dev/null && args+=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
     if ! cmake "${args[@]}" >"$dir/logs/configure.log" 2>&1; then
       tail -n 40 "$dir/logs/configure.log" >&2

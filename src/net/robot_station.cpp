@@ -156,12 +156,17 @@ class DepthOverlaySkin final : public arm::SkinSource {
     depth_.joints().store(q);
     const Status st = inner_.read(q, taxels, proximity);
     if (st != Status::kOk) return st;
-    return depth_.overlay(proximity);
+    depth_status_ = depth_.overlay(proximity);
+    return depth_status_;
   }
+  //! The depth inputs' status at the last read: kOk, or (depth.required) kNotReady before the
+  //! first frame and kStale once the newest frame is older than depth.max_age.
+  Status depth_status() const noexcept { return depth_status_; }
 
  private:
   arm::SkinSource& inner_;
   KinectDepth& depth_;
+  Status depth_status_ = Status::kNotReady;
 };
 
 // A hardware skin with proximity channels only (Si1143 directly on I2C: no taxels on that
@@ -930,6 +935,8 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
   std::uint64_t session_peer = 0;  // the participant whose session the gate adopted
   SyncResult last_sync_reject = SyncResult::kAccepted;
   bool reinit_armed = false, skin_fault_reported = false;
+  // Required depth lost (no frame yet, or stale): reported once per loss, latches the gate.
+  bool depth_fault_reported = false, depth_seen = false;
   hw::HardwareSkin::State skin_state = hw::HardwareSkin::State::kRecovering;
   GateReason last_verdict = GateReason::kAccepted;
   GateReason last_drop = GateReason::kAccepted;
@@ -1100,6 +1107,24 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
       s.envelope->reset();
       s.events.printf("robot: fault reason=backend t=%.3f\n", now - t_start);
     }
+    if (s.vp && s.vp->depth_overlay) {
+      // AidedRobot has already sent zero velocity for this tick (the skin read failed); the
+      // fault makes resuming need a fresh enable press once the depth is fresh again.
+      const Status ds = s.vp->depth_overlay->depth_status();
+      if (ds == Status::kOk) {
+        if (depth_fault_reported) s.events.printf("robot: depth fresh t=%.3f\n", now - t_start);
+        depth_fault_reported = false;
+        depth_seen = true;
+      } else if (depth_seen && !depth_fault_reported) {
+        s.events.printf("robot: fault reason=depth status=%s t=%.3f\n", to_string(ds),
+                        now - t_start);
+        depth_fault_reported = true;
+        ++sum.depth_faults;
+        s.gate.fault();
+        s.ramp.reset();  // the backend was zeroed: stop from rest
+        s.envelope->reset();
+      }
+    }
     if (s.hw_skin() != nullptr) {
       const hw::HardwareSkin& sk = *s.hw_skin();
       if (sk.state() == hw::HardwareSkin::State::kFaulted && !skin_fault_reported) {
@@ -1246,14 +1271,15 @@ RobotSummary RobotStation::run(const std::atomic<bool>& stop) {
   s.events.printf(
       "robot: summary ticks=%ld overruns=%ld accepted=%llu dropped=%llu stale=%llu "
       "duplicate=%llu reordered=%llu non_finite=%llu expired=%llu collisions=%d assisted=%.2f "
-      "r_max=%.3f skin_faults=%d skin_fault=%s watchdog_stops=%d overrun_stops=%d\n",
+      "r_max=%.3f skin_faults=%d skin_fault=%s watchdog_stops=%d overrun_stops=%d "
+      "depth_faults=%d\n",
       sum.ticks, sum.overruns, static_cast<unsigned long long>(sum.accepted),
       static_cast<unsigned long long>(sum.dropped), static_cast<unsigned long long>(sum.stale),
       static_cast<unsigned long long>(sum.duplicate),
       static_cast<unsigned long long>(sum.reordered),
       static_cast<unsigned long long>(sum.non_finite), static_cast<unsigned long long>(sum.expired),
       sum.collisions, sum.assisted_time, sum.r_max, sum.skin_faults, to_string(sum.skin_fault),
-      sum.watchdog_stops, sum.overrun_stops);
+      sum.watchdog_stops, sum.overrun_stops, sum.depth_faults);
   return sum;
 }
 

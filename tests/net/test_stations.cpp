@@ -1187,6 +1187,26 @@ TEST(Stations, SimulatedDepthIsPublishedAsPointCloud2AndJpeg) {
 // ---- depth: kinect (domains 196-197) -----------------------------------------------------------
 
 // calib/stations/robot-kinect.yaml copied to `yaml` with absolute paths, plus `extra` under depth:.
+// A fakenect recording of the fridge seen by the Kinect from the scene camera behind_user (noise
+// off, written with the recorder the hw tests use): `frames` copies of the frame at `rate` [Hz].
+// Returns the frame.
+perception::DepthImage record_fridge_kinect(const std::string& dir, int frames, double rate) {
+  const sim::Scene scene =
+      sim::load_scene(std::string(SKINAID_SOURCE_DIR) + "/scenes/fridge/scene.yaml");
+  const sim::SceneGeometry geometry(scene);
+  const perception::DepthCameraModel camera =
+      perception::load_camera_model(std::string(SKINAID_CALIB_DIR) + "/cameras/kinect-v1.yaml");
+  sim::DepthRenderer renderer(camera, geometry, 1, /*noise=*/false);
+  const perception::DepthImage depth = renderer.render(scene.cameras.at("behind_user"));
+  hw::FakenectRecorderConfig rc;
+  rc.overwrite = true;
+  rc.rate = rate;
+  hw::FakenectRecorder rec(dir, rc);
+  for (int k = 0; k < frames; ++k) rec.add_frame(depth);
+  rec.close();
+  return depth;
+}
+
 void write_kinect_config(const std::string& yaml, const std::string& extra) {
   const std::string calib = SKINAID_CALIB_DIR;
   std::ifstream in(calib + "/stations/robot-kinect.yaml");
@@ -1245,26 +1265,13 @@ std::string read_file(const std::string& path) {
 TEST(Stations, KinectDepthOverFakenectReachesTheAidAndIsPublished) {
   const int domain = 196;
   const std::string dir = tmp_path("kinect_rec");
+  const perception::DepthImage depth = record_fridge_kinect(dir, 6, 30.0);
   float z_min = 1e9f, z_max = 0.0f;
-  {
-    const sim::Scene scene =
-        sim::load_scene(std::string(SKINAID_SOURCE_DIR) + "/scenes/fridge/scene.yaml");
-    const sim::SceneGeometry geometry(scene);
-    const perception::DepthCameraModel camera =
-        perception::load_camera_model(std::string(SKINAID_CALIB_DIR) + "/cameras/kinect-v1.yaml");
-    sim::DepthRenderer renderer(camera, geometry, 1, /*noise=*/false);
-    const perception::DepthImage depth = renderer.render(scene.cameras.at("behind_user"));
-    for (float z : depth.data)
-      if (std::isfinite(z)) {
-        z_min = std::min(z_min, z);
-        z_max = std::max(z_max, z);
-      }
-    hw::FakenectRecorderConfig rc;
-    rc.overwrite = true;
-    hw::FakenectRecorder rec(dir, rc);
-    for (int k = 0; k < 6; ++k) rec.add_frame(depth);
-    rec.close();
-  }
+  for (float z : depth.data)
+    if (std::isfinite(z)) {
+      z_min = std::min(z_min, z);
+      z_max = std::max(z_max, z);
+    }
   ASSERT_LT(z_min, z_max);
   const std::string yaml = tmp_path("kinect_robot.yaml");
   write_kinect_config(yaml, "  fakenect: " + dir + "\n");
@@ -1406,6 +1413,11 @@ struct FaultRow {
   std::function<void(FakeOperator& op, FakeOperator& attacker, std::uint64_t& seq,
                      const std::function<void(const std::string&)>& fault)>
       inject;
+  // kStops: the time to rest counts from when inject returns (a fault whose onset inject waits
+  // for) instead of from when it is called; `grace` [s] is added to the allowed time (a
+  // detection delay the station is configured with, e.g. depth.max_age).
+  bool timed_from_onset = false;
+  double grace = 0.0;
 };
 
 struct FaultRig {
@@ -1414,22 +1426,25 @@ struct FaultRig {
   std::string fifo;
   std::uint64_t seq = 100;
   double bound = 0.0;
+  // config: a file of calib/stations/, or an absolute path.
   FaultRig(int domain, const std::string& config, const std::string& name)
       : robot(
             [&] {
               const std::string f = tmp_path(name + ".fifo");
               ::unlink(f.c_str());
               if (::mkfifo(f.c_str(), 0600) != 0) throw std::runtime_error("mkfifo " + f);
-              return std::vector<std::string>{SKINAID_BINARY_DIR "/skinaid",
-                                              "robot",
-                                              "--config",
-                                              std::string(SKINAID_CALIB_DIR "/stations/") + config,
-                                              "--domain",
-                                              std::to_string(domain),
-                                              "--duration",
-                                              "300",
-                                              "--faults",
-                                              f};
+              return std::vector<std::string>{
+                  SKINAID_BINARY_DIR "/skinaid",
+                  "robot",
+                  "--config",
+                  config.front() == '/' ? config
+                                        : std::string(SKINAID_CALIB_DIR "/stations/") + config,
+                  "--domain",
+                  std::to_string(domain),
+                  "--duration",
+                  "300",
+                  "--faults",
+                  f};
             }(),
             tmp_path(name + ".err")),
         op(domain),
@@ -1485,12 +1500,14 @@ void run_fault_row(FaultRig& rig, const FaultRow& row, bool hardware) {
     ASSERT_TRUE(rig.drive_until_state(true, 10, false)) << robot.all();
   const std::size_t mark = robot.lines_read();
   rig.op.reset_watch();
-  const auto t0 = Steady::now();
+  auto t0 = Steady::now();
   row.inject(rig.op, rig.attacker, rig.seq, [&](const std::string& l) { rig.fault(l); });
+  if (row.timed_from_onset) t0 = Steady::now();
   if (row.kind == FaultRow::kStops) {
     // The operator does not know: it keeps pushing fresh enabled commands.
     double t_rest = -1.0;
-    while (since(t0) < 8.0 && (t_rest < 0 || robot.count_after(mark, row.reason) == 0)) {
+    while (since(t0) < 8.0 + row.grace &&
+           (t_rest < 0 || robot.count_after(mark, row.reason) == 0)) {
       rig.op.send(++rig.seq, 0.0, 0.05);
       rig.op.serve(0.02);
       (void)robot.saw("", 0.0);
@@ -1499,9 +1516,10 @@ void run_fault_row(FaultRig& rig, const FaultRow& row, bool hardware) {
     ASSERT_GT(robot.count_after(mark, row.reason), 0) << robot.all();
     ASSERT_GE(t_rest, 0.0) << "never at rest\n" << robot.all();
     // The bound counts from the fault's effect; a stall holds the loop for its own length.
-    EXPECT_LT(t_rest, rig.bound + 0.5 + 0.5) << robot.all();
-    std::printf("[ fault    ] %-34s at rest %.3f s after injection (bound %.3f s), reason '%s'\n",
-                row.name, t_rest, rig.bound, row.reason);
+    EXPECT_LT(t_rest, rig.bound + row.grace + 0.5 + 0.5) << robot.all();
+    std::printf("[ fault    ] %-34s at rest %.3f s after %s (bound %.3f s), reason '%s'\n",
+                row.name, t_rest, row.timed_from_onset ? "onset" : "injection", rig.bound,
+                row.reason);
     // No resume on fresh enabled commands alone.
     const std::size_t rest = robot.lines_read();
     EXPECT_TRUE(rig.drive_until(mark, "robot: drop reason=needs_release", 5)) << robot.all();
@@ -1606,12 +1624,48 @@ TEST(Stations, FaultMatrixEveryFaultStopsTheArmAndNeedsAFreshEnable) {
        {"Si1143 NAK", FaultRow::kStops, "robot: skin fault",
         [](Op&, Op&, std::uint64_t&, const Fault& f) { f("si1143_nak 2"); }}},
   };
-  int domain = 201;
+  int domain = 220;  // 220..223 (201..205 are test_net_sensor_encoding's)
   for (const auto& [config, row] : hw) {
     FaultRig rig(domain, config, std::string("matrix_hw") + std::to_string(domain));
     ++domain;
     ASSERT_TRUE(rig.start()) << rig.robot.all();
     run_fault_row(rig, row, true);
+  }
+  // The Kinect's depth stream ends (a fakenect recording played once, 30 s at 2 Hz), with
+  // depth.required: once the last frame is older than depth.max_age the arm stops, the fault is
+  // logged, and it stays still (the depth never comes back; resuming is the fakenect test's).
+  {
+    const double max_age = 0.8;  // [s] > the recording's frame period
+    const std::string dir = tmp_path("matrix_kinect_rec");
+    (void)record_fridge_kinect(dir, 60, 2.0);
+    const std::string yaml = tmp_path("matrix_kinect.yaml");
+    write_kinect_config(yaml, "  fakenect: " + dir + "\n  max_age: " + std::to_string(max_age) +
+                                  "\n  required: true\n");
+    std::unique_ptr<FaultRig> rig;
+    {
+      ScopedEnv lib("LD_LIBRARY_PATH", "/usr/lib/x86_64-linux-gnu/fakenect");
+      ScopedEnv once("FAKENECT_LOOP", "0");
+      rig = std::make_unique<FaultRig>(domain, yaml, "matrix_kinect");
+    }
+    ASSERT_TRUE(rig->start()) << rig->robot.all();
+    Child& robot = rig->robot;
+    FaultRow row{
+        "depth stream ends", FaultRow::kStops, "robot: fault reason=depth",
+        [&robot](Op& op, Op&, std::uint64_t& seq, const Fault&) {
+          // The operator keeps driving until the recording runs out.
+          const auto t = Steady::now();
+          while (robot.count_after(0, "robot: kinect stream ended") == 0 && since(t) < 60.0) {
+            op.send(++seq, 0.0, 0.05);
+            op.serve(0.02);
+            (void)robot.saw("", 0.0);
+          }
+        }};
+    row.timed_from_onset = true;
+    row.grace = max_age;
+    run_fault_row(*rig, row, true);
+    rig->robot.signal(SIGTERM);
+    const std::string summary = rig->robot.wait_for("robot: summary", 20);
+    EXPECT_EQ(field(summary, "depth_faults"), 1) << summary;
   }
 }
 

@@ -113,6 +113,7 @@ struct RobotSummary {
   Status skin_fault = Status::kOk;  //!< the last one's status (kOk: none)
   int watchdog_stops = 0;           //!< times the watchdog stopped a stalled loop's backend
   int overrun_stops = 0;            //!< times max_overruns consecutive overruns stopped the arm
+  int depth_faults = 0;  //!< times required depth (depth.required) was lost after a first frame
 };
 
 //! Faults a test or `skinaid soak` injects into a running robot station at its real
