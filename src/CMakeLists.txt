@@ -44,7 +44,7 @@ find_package(PCL 1.12 REQUIRED COMPONENTS common io)
 skinaid_add_module(sim
   SOURCES sim/scene.cpp sim/geometry.cpp sim/cloud_io.cpp sim/sensors.cpp sim/simulation.cpp
           sim/delay.cpp sim/statistics.cpp sim/operator.cpp sim/task.cpp sim/experiment_config.cpp
-          sim/experiment.cpp sim/experiment_report.cpp sim/depth_render.cpp
+          sim/experiment.cpp sim/experiment_shard.cpp sim/experiment_report.cpp sim/depth_render.cpp
   PUBLIC_DEPS skinaid::aid skinaid::perception
   PRIVATE_DEPS ${PCL_LIBRARIES})
 target_include_directories(skinaid_sim SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

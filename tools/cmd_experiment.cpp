@@ -14,9 +14,81 @@
 
 namespace skinaid::tools {
 
+namespace {
+
+// trials.csv, summary.json, summary.md (printed), the logs' index and the plots of a result.
+void write_outputs(const sim::ExperimentResult& r, const std::string& out,
+                   const std::string& logs_dir, bool plots) {
+  sim::write_trials_csv(r, out + "/trials.csv");
+  sim::write_summary(r, out + "/summary.json", out + "/summary.md");
+  if (!logs_dir.empty()) {
+    std::ofstream idx(logs_dir + "/index.csv");
+    idx << "file,operator,condition,phase,session,trial,task\n";
+    for (const auto& t : r.trials) {
+      if (t.log_file.empty()) continue;
+      idx << t.log_file << ',' << t.operator_id << ',' << sim::to_string(t.condition) << ','
+          << t.phase << ',' << t.session << ',' << t.trial << ',' << t.task << '\n';
+    }
+  }
+  std::ifstream md(out + "/summary.md");
+  std::cout << md.rdbuf();
+  std::cout << "\nwrote " << out << "/trials.csv, summary.json, summary.md"
+            << (logs_dir.empty() ? "" : ", logs/") << "\n";
+  if (plots) {
+    const std::string script = calib_dir() + "/../tools/plot_experiment.py";
+    if (!std::filesystem::exists(script) || !std::filesystem::exists("/usr/bin/python3")) {
+      std::cerr << "experiment: plots skipped (" << script << " or /usr/bin/python3 missing)\n";
+    } else {
+      const std::string command = "/usr/bin/python3 '" + script + "' '" + out + "'";
+      if (std::system(command.c_str()) != 0)
+        std::cerr << "experiment: plotting failed (see above); the data files are complete\n";
+    }
+  }
+}
+
+void add_merge_command(CLI::App& experiment) {
+  struct Args {
+    std::vector<std::string> dirs;
+    std::string out;
+    bool no_plots = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = experiment.add_subcommand(
+      "merge", "merge the partial results of a sharded run (--shard K/N) into one result");
+  cmd->add_option("dirs", a->dirs, "the shards' output directories (each with partial.json)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--out", a->out, "output directory (default: build/experiment-<name>)");
+  cmd->add_flag("--no-plots", a->no_plots, "do not call tools/plot_experiment.py");
+  cmd->callback([a] {
+    const sim::ExperimentResult r = sim::merge_partials(a->dirs);
+    const std::string out =
+        a->out.empty() ? calib_dir() + "/../build/experiment-" + r.config.name : a->out;
+    make_directories(out);
+    // The shards' run logs (one shard holds the logged operator) go to one logs/.
+    std::string logs_dir;
+    for (const std::string& d : a->dirs) {
+      const std::filesystem::path logs = std::filesystem::path(d) / "logs";
+      if (!std::filesystem::is_directory(logs)) continue;
+      logs_dir = out + "/logs";
+      make_directories(logs_dir);
+      for (const auto& e : std::filesystem::directory_iterator(logs)) {
+        if (e.path().filename() == "index.csv") continue;
+        std::filesystem::copy_file(e.path(), std::filesystem::path(logs_dir) / e.path().filename(),
+                                   std::filesystem::copy_options::overwrite_existing);
+      }
+    }
+    std::fprintf(stderr, "experiment merge: %zu shards, %zu trials, %s\n", a->dirs.size(),
+                 r.trials.size(), r.config.name.c_str());
+    write_outputs(r, out, logs_dir, !a->no_plots);
+  });
+}
+
+}  // namespace
+
 void add_experiment_command(CLI::App& app) {
   struct Args {
-    std::string config, out;
+    std::string config, out, shard;
     int jobs = 0, operators = 0;
     long seed = -1;
     bool quiet = false, no_plots = false, no_logs = false;
@@ -32,20 +104,28 @@ void add_experiment_command(CLI::App& app) {
   cmd->add_option("--jobs", a->jobs, "worker threads (default: all cores)");
   cmd->add_option("--operators", a->operators, "override the number of operators (quick runs)");
   cmd->add_option("--seed", a->seed, "override the configuration's seed");
+  cmd->add_option("--shard", a->shard,
+                  "K/N: run only operators i with i mod N = K-1 and write <out>/partial.json "
+                  "(merge the N partials with `skinaid experiment merge`)");
   cmd->add_flag("--quiet", a->quiet, "no progress on stderr");
   cmd->add_flag("--no-plots", a->no_plots, "do not call tools/plot_experiment.py");
   cmd->add_flag("--no-logs", a->no_logs, "do not write run logs of selected trials");
-  cmd->callback([a] {
+  add_merge_command(*cmd);
+  cmd->callback([a, cmd] {
+    if (!cmd->get_subcommands().empty()) return;  // `experiment merge` ran
     sim::ExperimentConfig c = sim::load_experiment_config(a->config);
     if (a->operators > 0) {
       c.operators = a->operators;
       if (c.log_operator > c.operators) c.log_operator = 1;
     }
     if (a->seed >= 0) c.seed = static_cast<std::uint64_t>(a->seed);
+    sim::RunOptions opt;
+    if (!a->shard.empty() && !sim::parse_shard(a->shard, opt.shard))
+      throw CLI::ValidationError("--shard",
+                                 "expected K/N with 1 <= K <= N, got '" + a->shard + "'");
     const std::string out =
         a->out.empty() ? calib_dir() + "/../build/experiment-" + c.name : a->out;
     make_directories(out);
-    sim::RunOptions opt;
     opt.jobs = a->jobs;
     if (std::find(c.conditions.begin(), c.conditions.end(), sim::Condition::kServo) !=
         c.conditions.end()) {
@@ -93,31 +173,14 @@ void add_experiment_command(CLI::App& app) {
       std::fprintf(stderr, ", output %s\n", out.c_str());
     }
     const sim::ExperimentResult r = sim::run_experiment(c, opt);
-    sim::write_trials_csv(r, out + "/trials.csv");
-    sim::write_summary(r, out + "/summary.json", out + "/summary.md");
-    if (!opt.logs_dir.empty()) {
-      std::ofstream idx(opt.logs_dir + "/index.csv");
-      idx << "file,operator,condition,phase,session,trial,task\n";
-      for (const auto& t : r.trials) {
-        if (t.log_file.empty()) continue;
-        idx << t.log_file << ',' << t.operator_id << ',' << sim::to_string(t.condition) << ','
-            << t.phase << ',' << t.session << ',' << t.trial << ',' << t.task << '\n';
-      }
+    if (!opt.shard.whole()) {
+      sim::write_partial(r, opt.shard, out + "/partial.json");
+      std::fprintf(stderr, "experiment %s: shard %d/%d, %zu trials in %.1f s; wrote %s\n",
+                   c.name.c_str(), opt.shard.index, opt.shard.count, r.trials.size(), r.wall_s,
+                   (out + "/partial.json").c_str());
+      return;
     }
-    std::ifstream md(out + "/summary.md");
-    std::cout << md.rdbuf();
-    std::cout << "\nwrote " << out << "/trials.csv, summary.json, summary.md"
-              << (opt.logs_dir.empty() ? "" : ", logs/") << "\n";
-    if (!a->no_plots) {
-      const std::string script = calib_dir() + "/../tools/plot_experiment.py";
-      if (!std::filesystem::exists(script) || !std::filesystem::exists("/usr/bin/python3")) {
-        std::cerr << "experiment: plots skipped (" << script << " or /usr/bin/python3 missing)\n";
-      } else {
-        const std::string command = "/usr/bin/python3 '" + script + "' '" + out + "'";
-        if (std::system(command.c_str()) != 0)
-          std::cerr << "experiment: plotting failed (see above); the data files are complete\n";
-      }
-    }
+    write_outputs(r, out, opt.logs_dir, !a->no_plots);
   });
 }
 

@@ -437,7 +437,14 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
     bool learning = false;
   };
   std::vector<std::vector<Planned>> plans(static_cast<std::size_t>(c.operators));
+  if (options.shard.index < 1 || options.shard.index > options.shard.count)
+    throw ConfigError(SourceLoc{c.file, 0, 0}, "shard " + std::to_string(options.shard.index) +
+                                                   "/" + std::to_string(options.shard.count) +
+                                                   ": expected 1 <= K <= N");
+  int shard_operators = 0;
   for (int i = 0; i < c.operators; ++i) {
+    if (!options.shard.has_operator(i)) continue;  // another shard's: no plan, no trials
+    ++shard_operators;
     auto& plan = plans[static_cast<std::size_t>(i)];
     auto add_phase = [&](Condition cond, int order, const char* phase, const PhaseSpec& spec,
                          const std::vector<int>& tasks, bool learning) {
@@ -503,7 +510,7 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
   // Workers: one operator at a time each; results stay in operator order.
   int jobs =
       options.jobs > 0 ? options.jobs : static_cast<int>(std::thread::hardware_concurrency());
-  jobs = std::clamp(jobs, 1, c.operators);
+  jobs = std::clamp(jobs, 1, std::max(1, shard_operators));
   out.jobs = jobs;
   std::atomic<int> next{0};
   std::atomic<std::size_t> done{0};
@@ -512,6 +519,7 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
   auto worker = [&] {
     for (int i = next++; i < c.operators; i = next++) {
       auto& plan = plans[static_cast<std::size_t>(i)];
+      if (plan.empty()) continue;  // not this shard's
       try {
         OperatorRun run(c, scene, model, robot, layout, aid_params,
                         out.operators[static_cast<std::size_t>(i)],

@@ -9,6 +9,11 @@
 #   build/tests/fuzz/fuzz_link_frame -max_total_time=300 build/tests/fuzz/corpus_work \
 #       tests/fuzz/corpus/link_frame
 # Regenerate the seed corpus with /usr/bin/python3 tests/fuzz/make_corpus.py.
+# The depfiles below name their outputs relative to the top build directory themselves (-MT),
+# which is what CMP0116's old behaviour passes to Ninja unchanged.
+if(POLICY CMP0116)
+  cmake_policy(SET CMP0116 OLD)
+endif()
 find_program(SKINAID_CLANGXX NAMES clang++-14 clang++)
 set(fuzz_ok FALSE)
 if(SKINAID_CLANGXX)

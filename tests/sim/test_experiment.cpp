@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
@@ -497,4 +499,109 @@ TEST(Experiment, ServoConditionRunsTheAssistThroughTheLearnedAid) {
     EXPECT_NE(std::string(e.what()).find("needs a command assist"), std::string::npos) << e.what();
   }
   expect_error("bad_servo", "conditions: [none, servo]\nservo: {rate: 0}\n", "servo.rate");
+}
+
+namespace {
+
+// The partial of one shard of the configuration at `path`, written into directory `dir`.
+ExperimentResult run_shard(const ExperimentConfig& c, int k, int n, const std::string& dir) {
+  RunOptions o;
+  o.jobs = 1;
+  EXPECT_TRUE(parse_shard(std::to_string(k) + "/" + std::to_string(n), o.shard));
+  std::filesystem::create_directories(dir);
+  ExperimentResult r = run_experiment(c, o);
+  write_partial(r, o.shard, dir + "/partial.json");
+  return r;
+}
+
+// The summary.json text without the run's own wall time and thread count.
+std::string summary_without_timing(const ExperimentResult& r, const std::string& name) {
+  const std::string json = write_summary(r, bin(name + ".json"), bin(name + ".md"));
+  nlohmann::json j = nlohmann::json::parse(json);
+  j.erase("wall_s");
+  j.erase("jobs");
+  return j.dump();
+}
+
+}  // namespace
+
+TEST(Experiment, ShardsMergeIntoTheTrialsOfOneRun) {
+  const std::string path = write_config(
+      "shards",
+      "operators: 3\nconditions: [none, learned]\ntasks: [1, 3]\n"
+      "familiarization: {sessions: 0, repetitions: 0}\n"
+      "training: {sessions: 1, repetitions: 1}\nmeasured: {sessions: 1, repetitions: 1}\n");
+  const ExperimentConfig c = load_experiment_config(path);
+  RunOptions whole;
+  whole.jobs = 2;
+  const ExperimentResult one = run_experiment(c, whole);
+  // Shard k of 2 holds operators k, k+2, ... (1-based): the paired design stays in one shard.
+  const ExperimentResult s1 = run_shard(c, 1, 2, bin("shards-1"));
+  const ExperimentResult s2 = run_shard(c, 2, 2, bin("shards-2"));
+  for (const TrialRecord& t : s1.trials) EXPECT_EQ(t.operator_id % 2, 1) << t.operator_id;
+  for (const TrialRecord& t : s2.trials) EXPECT_EQ(t.operator_id, 2);
+  EXPECT_EQ(s1.trials.size() + s2.trials.size(), one.trials.size());
+  // Merged in either order: the same trials.csv and summary as one run.
+  for (const auto& dirs : {std::vector<std::string>{bin("shards-1"), bin("shards-2")},
+                           std::vector<std::string>{bin("shards-2"), bin("shards-1")}}) {
+    const ExperimentResult m = merge_partials(dirs);
+    write_trials_csv(one, bin("shards-one.csv"));
+    write_trials_csv(m, bin("shards-merged.csv"));
+    EXPECT_EQ(read(bin("shards-merged.csv")), read(bin("shards-one.csv")));
+    EXPECT_EQ(summary_without_timing(m, "shards-merged"),
+              summary_without_timing(one, "shards-one"));
+  }
+}
+
+TEST(Experiment, MergeRefusesIncompleteForeignAndDamagedShards) {
+  const std::string path = write_config(
+      "shards_bad",
+      "operators: 2\nconditions: [none]\ntasks: [1]\n"
+      "familiarization: {sessions: 0, repetitions: 0}\n"
+      "training: {sessions: 0, repetitions: 0}\nmeasured: {sessions: 1, repetitions: 1}\n");
+  ExperimentConfig c = load_experiment_config(path);
+  run_shard(c, 1, 2, bin("shards_bad-1"));
+  run_shard(c, 2, 2, bin("shards_bad-2"));
+  const auto expect_refused = [](const std::vector<std::string>& dirs, const std::string& what,
+                                 const std::string& file) {
+    try {
+      (void)merge_partials(dirs);
+      ADD_FAILURE() << "merged " << dirs.size() << " partials";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(file), std::string::npos) << e.what();
+    }
+  };
+  expect_refused({bin("shards_bad-1")}, "shard(s) 2 of 2 missing", "shards_bad-1/partial.json");
+  expect_refused({bin("shards_bad-1"), bin("shards_bad-1")}, "shard 1 again",
+                 "shards_bad-1/partial.json");
+  // Another seed is another run.
+  c.seed = 8;
+  run_shard(c, 2, 2, bin("shards_bad-other"));
+  expect_refused({bin("shards_bad-1"), bin("shards_bad-other")}, "another run",
+                 "shards_bad-other/partial.json");
+  // A damaged file names the member.
+  {
+    std::string text = read(bin("shards_bad-2/partial.json"));
+    const std::size_t p = text.find("\"score_s\"");
+    ASSERT_NE(p, std::string::npos);
+    text.replace(p, 9, "\"score_x\"");
+    std::filesystem::create_directories(bin("shards_bad-damaged"));
+    std::ofstream(bin("shards_bad-damaged/partial.json")) << text;
+  }
+  expect_refused({bin("shards_bad-1"), bin("shards_bad-damaged")}, "missing 'score_s'",
+                 "shards_bad-damaged/partial.json");
+  std::ofstream(bin("shards_bad-damaged/partial.json")) << "{\"format\": ";
+  expect_refused({bin("shards_bad-damaged")}, "not valid JSON", "shards_bad-damaged/partial.json");
+  // Inputs changed after the shards ran (the experiment file here).
+  { std::ofstream(path, std::ios::app) << "# edited\n"; }
+  expect_refused({bin("shards_bad-1"), bin("shards_bad-2")}, "changed since the shards ran",
+                 "shards_bad.yaml");
+  // Bad shard specifications.
+  Shard s;
+  for (const char* bad : {"0/2", "3/2", "1/0", "a/b", "1/2x", "", "2"})
+    EXPECT_FALSE(parse_shard(bad, s)) << bad;
+  EXPECT_TRUE(parse_shard("2/3", s));
+  EXPECT_EQ(s.index, 2);
+  EXPECT_EQ(s.count, 3);
 }

@@ -208,8 +208,21 @@ class CommandAssist {
 using AssistFactory = std::function<std::unique_ptr<CommandAssist>(
     const ExperimentConfig& config, const Scene& scene, const model::RobotConfig& robot)>;
 
+//! A deterministic part of an experiment: operator i (0-based) belongs to shard
+//! (i mod count) + 1, so each operator's whole protocol (every condition: the paired design)
+//! runs in one shard. index 1..count.
+struct Shard {
+  int index = 1;
+  int count = 1;
+  bool whole() const noexcept { return count == 1; }
+  bool has_operator(int i) const noexcept { return i % count == index - 1; }
+};
+//! Parses "K/N" (1 <= K <= N); false for anything else.
+bool parse_shard(const std::string& text, Shard& out) noexcept;
+
 struct RunOptions {
   int jobs = 0;          //!< worker threads (0: all cores)
+  Shard shard;           //!< run only this shard's operators (default: all)
   std::string logs_dir;  //!< write logged trials here (empty: no logs)
   //! Called after every trial from worker threads (serialised by the runner): trials done,
   //! trials total.
@@ -226,6 +239,22 @@ ExperimentResult run_experiment(const ExperimentConfig& config, const RunOptions
 //! The balanced condition order of operator i (0-based) for n conditions: rows of a Williams
 //! Latin square (n even) or of a cyclic Latin square and its mirror (n odd).
 std::vector<int> condition_order(int operator_index, int n_conditions);
+
+//! FNV-1a 64 over what a run's results depend on: the experiment file's, scene's, robot
+//! configuration's, layout's, aid's and population's bytes (and the depth aid's when set), the
+//! seed and the number of operators. Partials of one run carry it; merging checks it.
+std::uint64_t experiment_fingerprint(const ExperimentConfig& config);
+
+//! A shard's result (experiment_shard.cpp): every trial at full precision (JSON), the shard,
+//! the configuration file and the overrides it ran with, and the fingerprint. Written
+//! atomically (a temporary file, then renamed).
+void write_partial(const ExperimentResult& r, const Shard& shard, const std::string& path);
+
+//! Merges the partials `<dir>/partial.json` of one sharded run into the result a single run
+//! gives (the same trials, in the same order; wall_s and jobs are the shards' sums). Throws
+//! ConfigError naming the file for unreadable or malformed partials, partials of different
+//! runs (fingerprints), missing or repeated shards, and inputs changed since the shards ran.
+ExperimentResult merge_partials(const std::vector<std::string>& dirs);
 
 //! Outputs (experiment_report.cpp): trials.csv, summary.json, summary.md into `dir`.
 void write_trials_csv(const ExperimentResult& r, const std::string& path);
