@@ -24,6 +24,7 @@ packages=(
   gcc-avr avr-libc
   libx11-dev libssl-dev libjpeg62-turbo-dev libopenni2-dev
   clang libclang-rt-14-dev librapidcheck-dev
+  slurm-wlm munge
 )
 
 missing=()

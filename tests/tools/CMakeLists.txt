@@ -18,3 +18,10 @@ add_test(NAME soak/stations_real_time
                  --domain 229)
 set_tests_properties(soak/stations_real_time PROPERTIES
   PASS_REGULAR_EXPRESSION "handled=[1-9][0-9]* PASSED" TIMEOUT 300)
+# Sharded experiments as a Slurm job array on a one-node cluster the test starts and stops
+# (tools/slurm/cluster.sh; Debian's slurm-wlm and munge, installed by tools/setup.sh).
+add_test(NAME slurm/job_array_merges_like_one_run
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_slurm.sh ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:skinaid> ${CMAKE_CURRENT_BINARY_DIR}/slurm_scratch)
+set_tests_properties(slurm/job_array_merges_like_one_run PROPERTIES
+  LABELS slurm PASS_REGULAR_EXPRESSION "slurm: ok" TIMEOUT 600)
