@@ -1,15 +1,18 @@
 // skinaid experiment: the paper's tele-assistance experiments with simulated operators.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "commands.hpp"
 #include "skinaid/core/clock.hpp"
 #include "skinaid/sim/experiment.hpp"
+#include "skinaid/sim/operator.hpp"
 #include "skinaid/vision/experiment_assist.hpp"
 
 namespace skinaid::tools {
@@ -84,103 +87,293 @@ void add_merge_command(CLI::App& experiment) {
   });
 }
 
+// Options shared by `experiment` and `experiment sensitivity`.
+struct RunArgs {
+  std::string config, out, shard, seeds;
+  std::vector<std::string> scale;
+  int jobs = 0, operators = 0;
+  long seed = -1;
+  bool quiet = false, no_plots = false, no_logs = false;
+};
+
+void add_run_options(CLI::App* cmd, RunArgs& a) {
+  a.config = calib_dir() + "/experiments/exp1.yaml";
+  cmd->add_option("--config", a.config, "experiment configuration")
+      ->check(CLI::ExistingFile)
+      ->capture_default_str();
+  cmd->add_option("--out", a.out, "output directory (default: build/experiment-<name>)");
+  cmd->add_option("--jobs", a.jobs, "worker threads (default: all cores)");
+  cmd->add_option("--operators", a.operators, "override the number of operators (quick runs)");
+  cmd->add_option("--seed", a.seed, "override the configuration's seed");
+  cmd->add_option("--scale", a.scale,
+                  "NAME=F: scale population parameter NAME by F > 0 (centre and bounds; "
+                  "repeatable)");
+  cmd->add_flag("--quiet", a.quiet, "no progress on stderr");
+  cmd->add_flag("--no-plots", a.no_plots, "do not call the plotting scripts");
+  cmd->add_flag("--no-logs", a.no_logs, "do not write run logs of selected trials");
+}
+
+// The configuration with the command line's overrides.
+sim::ExperimentConfig config_from(const RunArgs& a) {
+  sim::ExperimentConfig c = sim::load_experiment_config(a.config);
+  if (a.operators > 0) {
+    c.operators = a.operators;
+    if (c.log_operator > c.operators) c.log_operator = 1;
+  }
+  if (a.seed >= 0) c.seed = static_cast<std::uint64_t>(a.seed);
+  for (const std::string& s : a.scale) {
+    const std::size_t eq = s.find('=');
+    char* end = nullptr;
+    const double f = eq == std::string::npos ? 0.0 : std::strtod(s.c_str() + eq + 1, &end);
+    if (eq == std::string::npos || eq == 0 || end == s.c_str() + eq + 1 || *end != '\0' ||
+        !(f > 0.0) || !std::isfinite(f))
+      throw CLI::ValidationError("--scale", "expected NAME=F with F > 0, got '" + s + "'");
+    c.population_scale.emplace_back(s.substr(0, eq), f);
+  }
+  return c;
+}
+
+std::string default_out(const RunArgs& a, const sim::ExperimentConfig& c) {
+  return a.out.empty() ? calib_dir() + "/../build/experiment-" + c.name : a.out;
+}
+
+// One run of `c` into `out` (a shard's partial.json, or the full outputs).
+void run_one(const RunArgs& a, const sim::ExperimentConfig& c, const std::string& out,
+             const sim::Shard& shard, bool plots) {
+  make_directories(out);
+  sim::RunOptions opt;
+  opt.shard = shard;
+  opt.jobs = a.jobs;
+  if (std::find(c.conditions.begin(), c.conditions.end(), sim::Condition::kServo) !=
+      c.conditions.end()) {
+    // The servo condition: the hand camera's AprilTag visual servo (section `servo`).
+    vision::ExperimentAssistParams sp;
+    sp.camera_file =
+        c.servo.camera.empty() ? calib_dir() + "/cameras/hand-rgb.xml" : c.servo.camera;
+    sp.camera_name = c.servo.camera_name;
+    sp.rate = c.servo.rate;
+    sp.decimate = c.servo.decimate;
+    sp.tag_size = c.servo.tag_size;
+    sp.lambda = c.servo.lambda;
+    sp.max_v = c.servo.max_v;
+    sp.max_w = c.servo.max_w;
+    sp.authority_v = c.servo.authority_v;
+    sp.authority_w = c.servo.authority_w;
+    sp.engage = c.servo.engage;
+    opt.assist = vision::servo_assist_factory(sp);
+  }
+  if (!a.no_logs && c.log_operator > 0) {
+    opt.logs_dir = out + "/logs";
+    make_directories(opt.logs_dir);
+  }
+  MonotonicClock clock;
+  double last = -10.0;
+  const bool quiet = a.quiet;
+  opt.progress = [&](std::size_t done, std::size_t total) {
+    const double t = clock.now();
+    if (quiet || (t - last < 5.0 && done != total)) return;
+    last = t;
+    const double fd = static_cast<double>(done), ft = static_cast<double>(total);
+    const double eta = done > 0 ? t * (ft - fd) / fd : 0.0;
+    if (fd < 0.02 * ft) {  // too early for an estimate of the time left
+      std::fprintf(stderr, "experiment %s: %zu/%zu trials, %.0f s elapsed\n", c.name.c_str(), done,
+                   total, t);
+    } else {
+      std::fprintf(stderr,
+                   "experiment %s: %zu/%zu trials (%.0f %%), %.0f s elapsed, ~%.0f s left\n",
+                   c.name.c_str(), done, total, 100.0 * fd / ft, t, eta);
+    }
+  };
+  if (!quiet) {
+    std::fprintf(stderr, "experiment %s: seed %llu, %d operators, conditions", c.name.c_str(),
+                 static_cast<unsigned long long>(c.seed), c.operators);
+    for (sim::Condition k : c.conditions) std::fprintf(stderr, " %s", sim::to_string(k));
+    for (const auto& [name, f] : c.population_scale)
+      std::fprintf(stderr, ", %s x %g", name.c_str(), f);
+    std::fprintf(stderr, ", output %s\n", out.c_str());
+  }
+  const sim::ExperimentResult r = sim::run_experiment(c, opt);
+  if (!shard.whole()) {
+    sim::write_partial(r, shard, out + "/partial.json");
+    std::fprintf(stderr, "experiment %s: shard %d/%d, %zu trials in %.1f s; wrote %s\n",
+                 c.name.c_str(), shard.index, shard.count, r.trials.size(), r.wall_s,
+                 (out + "/partial.json").c_str());
+    return;
+  }
+  write_outputs(r, out, opt.logs_dir, plots);
+  // What a sweep's aggregation (tools/plot_sweeps.py) needs to know of this run.
+  std::ofstream sweep(out + "/sweep.json");
+  sweep << "{\"seed\": " << c.seed << ", \"scale\": {";
+  for (std::size_t k = 0; k < c.population_scale.size(); ++k)
+    sweep << (k ? ", " : "") << '"' << c.population_scale[k].first
+          << "\": " << c.population_scale[k].second;
+  sweep << "}}\n";
+}
+
+// "1-10", "1,4,7", "3" or a mix ("1-3,8"): the seeds, in order, without repeats.
+std::vector<std::uint64_t> parse_seeds(const std::string& text) {
+  std::vector<std::uint64_t> out;
+  std::stringstream ss(text);
+  std::string part;
+  const auto bad = [&] {
+    return CLI::ValidationError(
+        "--seeds", "expected seeds like 1-10 or 1,4,7 (non-negative), got '" + text + "'");
+  };
+  while (std::getline(ss, part, ',')) {
+    unsigned long long lo = 0, hi = 0;
+    char tail = 0;
+    if (std::sscanf(part.c_str(), "%llu-%llu%c", &lo, &hi, &tail) == 2 && part[0] != '-') {
+      if (hi < lo || hi - lo > 100000) throw bad();
+    } else if (std::sscanf(part.c_str(), "%llu%c", &lo, &tail) == 1 && part[0] != '-') {
+      hi = lo;
+    } else {
+      throw bad();
+    }
+    for (unsigned long long s = lo; s <= hi; ++s)
+      if (std::find(out.begin(), out.end(), s) == out.end()) out.push_back(s);
+  }
+  if (out.empty()) throw bad();
+  return out;
+}
+
+// tools/plot_sweeps.py MODE DIR: the sweep's table (printed) and plot.
+void aggregate(const char* mode, const std::string& out, bool plots) {
+  const std::string script = calib_dir() + "/../tools/plot_sweeps.py";
+  if (!std::filesystem::exists(script) || !std::filesystem::exists("/usr/bin/python3")) {
+    std::cerr << "experiment: " << script << " or /usr/bin/python3 missing: the runs are in " << out
+              << ", not aggregated\n";
+    return;
+  }
+  const std::string command =
+      "/usr/bin/python3 '" + script + "' " + mode + " '" + out + "'" + (plots ? "" : " --no-plots");
+  if (std::system(command.c_str()) != 0)
+    throw std::runtime_error(std::string("experiment: ") + mode +
+                             " aggregation failed (see above); the runs are in " + out);
+}
+
+void add_sensitivity_command(CLI::App& experiment) {
+  struct Args {
+    RunArgs run;
+    std::vector<std::string> params;
+    std::string range = "0.5:1.5";
+    int steps = 2;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = experiment.add_subcommand(
+      "sensitivity",
+      "one-at-a-time sensitivity: rerun the experiment with each population parameter scaled");
+  add_run_options(cmd, a->run);
+  cmd->add_option("--param", a->params,
+                  "population parameter(s) to vary (repeatable; 'all': every parameter of the "
+                  "population file)")
+      ->required();
+  cmd->add_option("--range", a->range, "factors A:B on the parameter")->capture_default_str();
+  cmd->add_option("--steps", a->steps, "factors from A to B (2: the two ends)")
+      ->check(CLI::Range(2, 50))
+      ->capture_default_str();
+  cmd->callback([a] {
+    sim::ExperimentConfig base = config_from(a->run);
+    double lo = 0.0, hi = 0.0;
+    char tail = 0;
+    if (std::sscanf(a->range.c_str(), "%lf:%lf%c", &lo, &hi, &tail) != 2 || !(lo > 0.0) ||
+        !(hi > lo))
+      throw CLI::ValidationError("--range", "expected A:B with 0 < A < B, got '" + a->range + "'");
+    std::vector<std::string> params;
+    for (const std::string& p : a->params) {
+      if (p != "all") {
+        params.push_back(p);
+        continue;
+      }
+      for (const auto& [name, d] : sim::load_population(base.population).params)
+        if (d.center != 0.0) params.push_back(name);
+    }
+    const std::string out = a->run.out.empty() ? default_out(a->run, base) + "-sensitivity"
+                                               : a->run.out;
+    std::vector<std::pair<std::string, double>> runs{{"", 1.0}};
+    for (const std::string& p : params)
+      for (int k = 0; k < a->steps; ++k) {
+        const double f = lo + (hi - lo) * k / (a->steps - 1);
+        if (std::fabs(f - 1.0) > 1e-12) runs.emplace_back(p, f);
+      }
+    MonotonicClock clock;
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      sim::ExperimentConfig c = base;
+      std::string dir = out + "/baseline";
+      if (!runs[i].first.empty()) {
+        c.population_scale.emplace_back(runs[i].first, runs[i].second);
+        char buf[96];
+        std::snprintf(buf, sizeof buf, "/%s@%.3g", runs[i].first.c_str(), runs[i].second);
+        dir = out + buf;
+      }
+      std::fprintf(stderr, "sensitivity: run %zu/%zu (%s), %.0f s elapsed\n", i + 1, runs.size(),
+                   runs[i].first.empty() ? "baseline" : dir.substr(out.size() + 1).c_str(),
+                   clock.now());
+      RunArgs quiet = a->run;
+      quiet.quiet = true;
+      std::ostringstream sink;  // each run's table goes to its summary.md, not the terminal
+      std::streambuf* old = std::cout.rdbuf(sink.rdbuf());
+      try {
+        run_one(quiet, c, dir, sim::Shard{}, false);
+      } catch (...) {
+        std::cout.rdbuf(old);
+        throw;
+      }
+      std::cout.rdbuf(old);
+    }
+    aggregate("sensitivity", out, !a->run.no_plots);
+  });
+}
+
 }  // namespace
 
 void add_experiment_command(CLI::App& app) {
-  struct Args {
-    std::string config, out, shard;
-    int jobs = 0, operators = 0;
-    long seed = -1;
-    bool quiet = false, no_plots = false, no_logs = false;
-  };
-  auto a = std::make_shared<Args>();
+  auto a = std::make_shared<RunArgs>();
   CLI::App* cmd = app.add_subcommand(
       "experiment", "run a tele-assistance experiment with simulated operators (paper sec. 4, 5)");
-  a->config = calib_dir() + "/experiments/exp1.yaml";
-  cmd->add_option("--config", a->config, "experiment configuration")
-      ->check(CLI::ExistingFile)
-      ->capture_default_str();
-  cmd->add_option("--out", a->out, "output directory (default: build/experiment-<name>)");
-  cmd->add_option("--jobs", a->jobs, "worker threads (default: all cores)");
-  cmd->add_option("--operators", a->operators, "override the number of operators (quick runs)");
-  cmd->add_option("--seed", a->seed, "override the configuration's seed");
+  add_run_options(cmd, *a);
   cmd->add_option("--shard", a->shard,
                   "K/N: run only operators i with i mod N = K-1 and write <out>/partial.json "
                   "(merge the N partials with `skinaid experiment merge`)");
-  cmd->add_flag("--quiet", a->quiet, "no progress on stderr");
-  cmd->add_flag("--no-plots", a->no_plots, "do not call tools/plot_experiment.py");
-  cmd->add_flag("--no-logs", a->no_logs, "do not write run logs of selected trials");
+  cmd->add_option("--seeds", a->seeds,
+                  "run once per seed (1-10, 1,4,7) into <out>/seed-S/ and report each "
+                  "condition's change across seeds (tools/plot_sweeps.py)");
   add_merge_command(*cmd);
+  add_sensitivity_command(*cmd);
   cmd->callback([a, cmd] {
-    if (!cmd->get_subcommands().empty()) return;  // `experiment merge` ran
-    sim::ExperimentConfig c = sim::load_experiment_config(a->config);
-    if (a->operators > 0) {
-      c.operators = a->operators;
-      if (c.log_operator > c.operators) c.log_operator = 1;
-    }
-    if (a->seed >= 0) c.seed = static_cast<std::uint64_t>(a->seed);
-    sim::RunOptions opt;
-    if (!a->shard.empty() && !sim::parse_shard(a->shard, opt.shard))
+    if (!cmd->get_subcommands().empty()) return;  // `experiment merge | sensitivity` ran
+    sim::ExperimentConfig c = config_from(*a);
+    sim::Shard shard;
+    if (!a->shard.empty() && !sim::parse_shard(a->shard, shard))
       throw CLI::ValidationError("--shard",
                                  "expected K/N with 1 <= K <= N, got '" + a->shard + "'");
-    const std::string out =
-        a->out.empty() ? calib_dir() + "/../build/experiment-" + c.name : a->out;
-    make_directories(out);
-    opt.jobs = a->jobs;
-    if (std::find(c.conditions.begin(), c.conditions.end(), sim::Condition::kServo) !=
-        c.conditions.end()) {
-      // The servo condition: the hand camera's AprilTag visual servo (section `servo`).
-      vision::ExperimentAssistParams sp;
-      sp.camera_file =
-          c.servo.camera.empty() ? calib_dir() + "/cameras/hand-rgb.xml" : c.servo.camera;
-      sp.camera_name = c.servo.camera_name;
-      sp.rate = c.servo.rate;
-      sp.decimate = c.servo.decimate;
-      sp.tag_size = c.servo.tag_size;
-      sp.lambda = c.servo.lambda;
-      sp.max_v = c.servo.max_v;
-      sp.max_w = c.servo.max_w;
-      sp.authority_v = c.servo.authority_v;
-      sp.authority_w = c.servo.authority_w;
-      sp.engage = c.servo.engage;
-      opt.assist = vision::servo_assist_factory(sp);
-    }
-    if (!a->no_logs && c.log_operator > 0) {
-      opt.logs_dir = out + "/logs";
-      make_directories(opt.logs_dir);
-    }
-    MonotonicClock clock;
-    double last = -10.0;
-    opt.progress = [&, a](std::size_t done, std::size_t total) {
-      const double t = clock.now();
-      if (a->quiet || (t - last < 5.0 && done != total)) return;
-      last = t;
-      const double fd = static_cast<double>(done), ft = static_cast<double>(total);
-      const double eta = done > 0 ? t * (ft - fd) / fd : 0.0;
-      if (fd < 0.02 * ft) {  // too early for an estimate of the time left
-        std::fprintf(stderr, "experiment %s: %zu/%zu trials, %.0f s elapsed\n", c.name.c_str(),
-                     done, total, t);
-      } else {
-        std::fprintf(stderr,
-                     "experiment %s: %zu/%zu trials (%.0f %%), %.0f s elapsed, ~%.0f s left\n",
-                     c.name.c_str(), done, total, 100.0 * fd / ft, t, eta);
-      }
-    };
-    if (!a->quiet)
-      std::fprintf(stderr, "experiment %s: %d operators, conditions", c.name.c_str(), c.operators);
-    if (!a->quiet) {
-      for (sim::Condition k : c.conditions) std::fprintf(stderr, " %s", sim::to_string(k));
-      std::fprintf(stderr, ", output %s\n", out.c_str());
-    }
-    const sim::ExperimentResult r = sim::run_experiment(c, opt);
-    if (!opt.shard.whole()) {
-      sim::write_partial(r, opt.shard, out + "/partial.json");
-      std::fprintf(stderr, "experiment %s: shard %d/%d, %zu trials in %.1f s; wrote %s\n",
-                   c.name.c_str(), opt.shard.index, opt.shard.count, r.trials.size(), r.wall_s,
-                   (out + "/partial.json").c_str());
+    const std::string out = default_out(*a, c);
+    if (a->seeds.empty()) {
+      run_one(*a, c, out, shard, !a->no_plots);
       return;
     }
-    write_outputs(r, out, opt.logs_dir, !a->no_plots);
+    if (!shard.whole())
+      throw CLI::ValidationError("--seeds",
+                                 "--seeds and --shard do not combine: shard each "
+                                 "seed's run (--seed S --shard K/N) instead");
+    const std::vector<std::uint64_t> seeds = parse_seeds(a->seeds);
+    MonotonicClock clock;
+    for (std::size_t i = 0; i < seeds.size(); ++i) {
+      c.seed = seeds[i];
+      std::fprintf(stderr, "seeds: run %zu/%zu (seed %llu), %.0f s elapsed\n", i + 1, seeds.size(),
+                   static_cast<unsigned long long>(seeds[i]), clock.now());
+      RunArgs quiet = *a;
+      quiet.quiet = true;
+      std::ostringstream sink;  // each run's table goes to its summary.md
+      std::streambuf* old = std::cout.rdbuf(sink.rdbuf());
+      try {
+        run_one(quiet, c, out + "/seed-" + std::to_string(seeds[i]), shard, false);
+      } catch (...) {
+        std::cout.rdbuf(old);
+        throw;
+      }
+      std::cout.rdbuf(old);
+    }
+    aggregate("seeds", out, !a->no_plots);
   });
 }
 

@@ -385,7 +385,25 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
   const model::Model model = model::load_urdf_file(robot.urdf, robot.chain);
   const skin::SkinLayout layout = skin::load_layout_checked(c.layout);
   const aid::AidParams aid_params = aid::load_aid_params(c.aid);
-  const OperatorPopulation pop = load_population(c.population);
+  OperatorPopulation pop = load_population(c.population);
+  for (const auto& [name, factor] : c.population_scale) {
+    auto it = std::find_if(pop.params.begin(), pop.params.end(),
+                           [&](const auto& p) { return p.first == name; });
+    if (it == pop.params.end()) {
+      std::string names;
+      for (const auto& p : pop.params) names += (names.empty() ? "" : ", ") + p.first;
+      throw ConfigError(SourceLoc{c.population, 0, 0},
+                        "no parameter '" + name + "' to scale (the population has: " + names + ")");
+    }
+    if (!(factor > 0.0) || !std::isfinite(factor))
+      throw ConfigError(SourceLoc{c.population, 0, 0},
+                        "scale of '" + name + "' must be a finite factor > 0");
+    ParamDistribution& d = it->second;
+    d.center *= factor;
+    if (d.kind == ParamDistribution::Kind::kNormal) d.spread *= factor;
+    d.min *= factor;
+    d.max *= factor;
+  }
   for (const auto& l : layout.links) out.links.push_back(l.link);
   // The depth camera (fused condition, depth distance): camera and parameters checked here, once.
   std::optional<OperatorRun::DepthSetup> depth_setup;

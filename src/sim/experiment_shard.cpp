@@ -198,6 +198,11 @@ std::uint64_t experiment_fingerprint(const ExperimentConfig& c) {
     h = fnv1a(h, read_bytes(f, c.file));
   }
   h = fnv1a(h, "seed=" + std::to_string(c.seed) + " operators=" + std::to_string(c.operators));
+  for (const auto& [name, factor] : c.population_scale) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", factor);
+    h = fnv1a(h, " scale " + name + "=" + buf);
+  }
   return h;
 }
 
@@ -208,9 +213,13 @@ void write_partial(const ExperimentResult& r, const Shard& shard, const std::str
   j["shard"] = {{"index", shard.index}, {"count", shard.count}};
   j["config"] = r.config.file;
   j["experiment"] = r.config.name;
+  nlohmann::json scale = nlohmann::json::array();
+  for (const auto& [name, factor] : r.config.population_scale)
+    scale.push_back({{"parameter", name}, {"factor", factor}});
   j["overrides"] = {{"seed", r.config.seed},
                     {"operators", r.config.operators},
-                    {"log_operator", r.config.log_operator}};
+                    {"log_operator", r.config.log_operator},
+                    {"population_scale", scale}};
   j["fingerprint"] = hex(experiment_fingerprint(r.config));
   j["links"] = r.links;
   j["wall_s"] = r.wall_s;
@@ -241,6 +250,7 @@ ExperimentResult merge_partials(const std::vector<std::string>& dirs) {
   std::string fingerprint, config_file;
   int count = 0;
   long long seed = 0, operators = 0, log_operator = 0;
+  std::vector<std::pair<std::string, double>> scale;
   out.wall_s = 0.0;
   out.jobs = 0;
   for (const std::string& dir : dirs) {
@@ -270,6 +280,11 @@ ExperimentResult merge_partials(const std::vector<std::string>& dirs) {
       seed = static_cast<long long>(r.unsigned64(ov, "seed", "overrides"));
       operators = r.integer(ov, "operators", "overrides");
       log_operator = r.integer(ov, "log_operator", "overrides");
+      const nlohmann::json& sc = r.member(ov, "population_scale", "overrides");
+      if (!sc.is_array()) r.fail("overrides.population_scale", "expected a list");
+      for (const auto& e : sc)
+        scale.emplace_back(r.text(e, "parameter", "overrides.population_scale"),
+                           r.real(e, "factor", "overrides.population_scale"));
       const nlohmann::json& links = r.member(j, "links", "");
       if (!links.is_array()) r.fail("links", "expected a list");
       for (const auto& l : links) {
@@ -310,6 +325,7 @@ ExperimentResult merge_partials(const std::vector<std::string>& dirs) {
   out.config.seed = static_cast<std::uint64_t>(seed);
   out.config.operators = static_cast<int>(operators);
   out.config.log_operator = static_cast<int>(log_operator);
+  out.config.population_scale = scale;
   if (hex(experiment_fingerprint(out.config)) != fingerprint)
     throw ConfigError(SourceLoc{config_file, 0, 0},
                       "merge: the experiment's input files changed since the shards ran "

@@ -25,3 +25,9 @@ add_test(NAME slurm/job_array_merges_like_one_run
                  $<TARGET_FILE:skinaid> ${CMAKE_CURRENT_BINARY_DIR}/slurm_scratch)
 set_tests_properties(slurm/job_array_merges_like_one_run PROPERTIES
   LABELS slurm PASS_REGULAR_EXPRESSION "slurm: ok" TIMEOUT 600)
+# Sweeps: --seeds, experiment sensitivity, --scale and tools/plot_sweeps.py (and its bad input).
+add_test(NAME sweeps/seeds_sensitivity_scale
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sweeps.sh ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:skinaid> ${CMAKE_CURRENT_BINARY_DIR}/sweeps_scratch)
+set_tests_properties(sweeps/seeds_sensitivity_scale PROPERTIES
+  PASS_REGULAR_EXPRESSION "sweeps: ok" TIMEOUT 600)

@@ -134,6 +134,10 @@ struct ExperimentConfig {
   int log_operator = 1;  //!< write run logs of this operator's first measured repetition of
                          //!< each task in each condition (0: none)
   bool log_all = false;  //!< log every trial of that operator (all phases), not just one per task
+  //! Sensitivity runs (`skinaid experiment sensitivity`; not a file key): (population parameter,
+  //! factor > 0) pairs; the parameter's distribution is scaled by the factor (centre and
+  //! bounds; a normal's sd too, so its coefficient of variation stays) before operators are drawn.
+  std::vector<std::pair<std::string, double>> population_scale;
   PaperResults paper;
   //! Every problem (task ids missing from the scene are checked by run_experiment).
   Diagnostics validate() const;

@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# `skinaid experiment --seeds`, `experiment sensitivity` and `--scale` on a small experiment,
+# and tools/plot_sweeps.py on their output and on bad input.
+#   tests/tools/test_sweeps.sh REPO_ROOT SKINAID_BINARY SCRATCH_DIR
+# Last line on success: `sweeps: ok`.
+set -euo pipefail
+root=${1:?usage: test_sweeps.sh REPO_ROOT SKINAID_BINARY SCRATCH_DIR}
+skinaid=${2:?usage}
+scratch=${3:?usage}
+fail() { echo "FAIL: $*" >&2; exit 1; }
+rm -rf "$scratch"
+mkdir -p "$scratch"
+cal=$root/calib
+cat >"$scratch/small.yaml" <<YAML
+name: sweeps-small
+seed: 5
+scene: $root/scenes/fridge/scene.yaml
+robot: $cal/robots/asibot5.yaml
+layout: $cal/skins/asibot5-exp1.yaml
+aid: $cal/aid/paper-exp1.yaml
+sensors: $cal/sensors
+population: $cal/operators/population.yaml
+operators: 2
+conditions: [none, learned]
+tasks: [1, 3]
+familiarization: {sessions: 0, repetitions: 0}
+training: {sessions: 1, repetitions: 1}
+measured: {sessions: 1, repetitions: 1}
+delay: {mean: 0.3, sd: 0.03}
+trial: {timeout: 60, control_rate: 100, sensor_rate: 50, rest_q: [0, -0.84, 2.5, -0.09, 0]}
+logs: {operator: 0}
+YAML
+py=/usr/bin/python3
+
+# Seeds: one run per seed, each equal to a single run with that seed; the table has a row per
+# aided condition with as many seeds as were run.
+"$skinaid" experiment --config "$scratch/small.yaml" --seeds 3-4,9 --out "$scratch/seeds" \
+  >"$scratch/seeds.out" 2>&1 || { cat "$scratch/seeds.out"; fail "--seeds failed"; }
+for s in 3 4 9; do [ -f "$scratch/seeds/seed-$s/summary.json" ] || fail "no seed-$s/summary.json"; done
+"$skinaid" experiment --config "$scratch/small.yaml" --seed 4 --out "$scratch/single4" --no-plots \
+  --quiet >/dev/null
+diff <(grep -v '^# date' "$scratch/seeds/seed-4/trials.csv") \
+  <(grep -v '^# date' "$scratch/single4/trials.csv") || fail "seed-4 differs from --seed 4"
+grep -q '^| learned | 3 |' "$scratch/seeds/seeds.md" || { cat "$scratch/seeds/seeds.md"; fail "seeds.md"; }
+[ "$(grep -c ',learned,' "$scratch/seeds/seeds.csv")" -eq 3 ] || fail "seeds.csv rows"
+[ -s "$scratch/seeds/plots/seeds.png" ] || fail "no seeds.png"
+
+# --scale changes the operators (a slower population takes longer), and a bad name is refused
+# with the population file named.
+"$skinaid" experiment --config "$scratch/small.yaml" --scale speed=0.5 --out "$scratch/slow" \
+  --no-plots --quiet >/dev/null
+"$skinaid" experiment --config "$scratch/small.yaml" --out "$scratch/base" --no-plots --quiet >/dev/null
+"$py" - "$scratch/base/summary.json" "$scratch/slow/summary.json" <<'PY' || fail "speed x 0.5 is not slower"
+import json, sys
+b, s = (json.load(open(p))["results"]["none"]["overall"]["median_s"] for p in sys.argv[1:])
+print(f"none: median {b:.2f} s, speed x 0.5: {s:.2f} s")
+sys.exit(0 if s > b else 1)
+PY
+if "$skinaid" experiment --config "$scratch/small.yaml" --scale no_such=2 --out "$scratch/x" \
+  --no-plots --quiet >"$scratch/bad_scale.out" 2>&1; then fail "unknown --scale accepted"; fi
+grep -q "population.yaml.*no parameter 'no_such'" "$scratch/bad_scale.out" \
+  || { cat "$scratch/bad_scale.out"; fail "unknown --scale message"; }
+for bad in speed speed=0 speed=-1 =2 speed=abc; do
+  if "$skinaid" experiment --config "$scratch/small.yaml" --scale "$bad" --out "$scratch/x" \
+    --no-plots --quiet >/dev/null 2>&1; then fail "--scale $bad accepted"; fi
+done
+for bad in 3-1 a 1,,2 -4; do
+  if "$skinaid" experiment --config "$scratch/small.yaml" --seeds "$bad" --out "$scratch/x" \
+    --no-plots --quiet >/dev/null 2>&1; then fail "--seeds $bad accepted"; fi
+done
+
+# Sensitivity: baseline plus the two ends of each parameter, a table row for each.
+"$skinaid" experiment sensitivity --config "$scratch/small.yaml" --param speed --param noise \
+  --range 0.5:1.5 --out "$scratch/sens" >"$scratch/sens.out" 2>&1 \
+  || { cat "$scratch/sens.out"; fail "sensitivity failed"; }
+for d in baseline speed@0.5 speed@1.5 noise@0.5 noise@1.5; do
+  [ -f "$scratch/sens/$d/summary.json" ] || fail "no sens/$d"
+done
+grep -q '^| speed | 0.5 |' "$scratch/sens/sensitivity.md" || fail "sensitivity.md row"
+[ -s "$scratch/sens/plots/sensitivity.png" ] || fail "no sensitivity.png"
+
+# Bad input to the aggregator: exit 2 with the file named, no traceback.
+mkdir -p "$scratch/broken/seed-1"
+echo '{"reference": ' >"$scratch/broken/seed-1/summary.json"
+set +e
+"$py" "$root/tools/plot_sweeps.py" seeds "$scratch/broken" >"$scratch/broken.out" 2>&1
+rc=$?
+set -e
+[ "$rc" -eq 2 ] || fail "plot_sweeps on bad JSON: exit $rc"
+grep -q "plot_sweeps: .*seed-1/summary.json: not valid JSON" "$scratch/broken.out" || fail "message"
+! grep -q Traceback "$scratch/broken.out" || fail "traceback"
+echo "sweeps: ok"
