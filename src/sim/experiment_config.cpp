@@ -316,6 +316,7 @@ ExperimentConfig load_experiment_config(const std::string& path) {
     r.read_optional(n, "all", "experiment.logs", c.log_all);
   }
   if (const YAML::Node n = root["paper"]; n && r.expect_map(n, "experiment.paper")) {
+    c.paper.present = true;
     const std::string ctx = "experiment.paper";
     r.reject_unknown_keys(n, ctx,
                           {"overall_relative_change", "overall_z", "overall_p", "tasks", "source"});

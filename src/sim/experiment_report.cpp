@@ -241,6 +241,7 @@ std::string write_summary(const ExperimentResult& r, const std::string& json_pat
                        {"overall_p", c.paper.overall_p}};
   for (const auto& [task, zp] : c.paper.tasks)
     paper["tasks"][std::to_string(task)] = {{"z", zp.first}, {"p", zp.second}};
+  paper["present"] = c.paper.present;
   j["paper"] = paper;
   const std::string text = j.dump(2) + "\n";
   write_file(json_path, text);
@@ -259,10 +260,11 @@ std::string write_summary(const ExperimentResult& r, const std::string& json_pat
   m << "| task | " << to_string(ref) << " median [s] |";
   for (Condition k : c.conditions)
     if (k != ref) m << ' ' << to_string(k) << " median [s] (change, Z, p) |";
-  m << " paper (learned vs none) |\n|---|---|";
+  if (c.paper.present) m << " paper (learned vs none) |";
+  m << "\n|---|---|";
   for (Condition k : c.conditions)
     if (k != ref) m << "---|";
-  m << "---|\n";
+  m << (c.paper.present ? "---|\n" : "\n");
   const std::vector<int> hidden = unseen(c);
   auto row = [&](int task) {
     const bool is_unseen = std::find(hidden.begin(), hidden.end(), task) != hidden.end();
@@ -282,7 +284,9 @@ std::string write_summary(const ExperimentResult& r, const std::string& json_pat
         m << "no test) |";
       }
     }
-    if (task == 0) {
+    if (!c.paper.present) {
+      m << '\n';
+    } else if (task == 0) {
       m << ' ' << fmt(100.0 * c.paper.overall_relative_change, 1) << " %, Z "
         << fmt(c.paper.overall_z, 3) << ", p " << fmt(c.paper.overall_p, 3) << " |\n";
     } else {

@@ -63,6 +63,7 @@ struct PhaseSpec {
 
 //! The paper's published figures, for the side-by-side table (summary.md).
 struct PaperResults {
+  bool present = false;                  //!< the section was given (else no paper column)
   double overall_relative_change = 0.0;  //!< e.g. -0.126
   double overall_z = 0.0, overall_p = 1.0;
   std::vector<std::pair<int, std::pair<double, double>>> tasks;  //!< task -> (Z, p) reported
