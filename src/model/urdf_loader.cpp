@@ -46,7 +46,44 @@ struct XmlIndex {
 };
 
 // Structural checks with line numbers, before urdfdom (whose messages carry none).
+// TinyXML 2.6 skips whole UTF-8 sequences by their lead byte, so a truncated sequence at the end
+// (or before a NUL) makes it read past the buffer: the text must be valid UTF-8 without NUL
+// bytes before TinyXML (or urdfdom, which uses it) sees it.
+void check_utf8(const std::string& xml, const std::string& label) {
+  int line = 1, col = 1;
+  for (std::size_t i = 0; i < xml.size();) {
+    const auto b = static_cast<unsigned char>(xml[i]);
+    int more = -1;
+    if (b == 0)
+      more = -1;
+    else if (b < 0x80)
+      more = 0;
+    else if (b >= 0xC2 && b <= 0xDF)
+      more = 1;
+    else if (b >= 0xE0 && b <= 0xEF)
+      more = 2;
+    else if (b >= 0xF0 && b <= 0xF4)
+      more = 3;
+    bool ok = more >= 0 && i + static_cast<std::size_t>(more) < xml.size();
+    for (int k = 1; ok && k <= more; ++k) {
+      const auto c = static_cast<unsigned char>(xml[i + static_cast<std::size_t>(k)]);
+      ok = c >= 0x80 && c <= 0xBF;
+    }
+    if (!ok)
+      throw ConfigError(SourceLoc{label, line, col},
+                        b == 0 ? "malformed XML: a NUL byte" : "malformed XML: not valid UTF-8");
+    if (b == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+    i += static_cast<std::size_t>(more) + 1;
+  }
+}
+
 XmlIndex check_xml(const std::string& xml, const std::string& label) {
+  check_utf8(xml, label);
   TiXmlDocument doc;
   doc.Parse(xml.c_str(), nullptr, TIXML_ENCODING_UTF8);
   if (doc.Error()) {

@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_set>
@@ -149,10 +150,20 @@ void check_pcd(const std::string& path, const std::string& bytes) {
   std::string data, line;
   int fields_line = 0, sizes_line = 0, counts_line = 0, width_line = 0, height_line = 0,
       points_line = 0, data_line = 0;
+  std::map<std::string, int> seen;  // header keyword -> its line
   while (data.empty() && in.next(line)) {
+    // PCL's own header reader misbehaves on repeated keywords (a use after free in PCL 1.13
+    // when FIELDS comes twice) and on binary bytes: the header is plain printable text, each
+    // keyword once.
+    for (unsigned char ch : line)
+      if ((ch < 0x20 && ch != '\t') || ch > 0x7e)
+        fail(path, in.line(), "PCD header line has a byte that is not printable ASCII");
     const auto t = tokens(line);
     if (t.empty() || t[0][0] == '#') continue;
     const std::string& key = t[0];
+    if (const auto [it, fresh] = seen.emplace(key, in.line()); !fresh)
+      fail(path, in.line(),
+           "PCD header: " + key + " again (first on line " + std::to_string(it->second) + ")");
     const std::vector<std::string> rest(t.begin() + 1, t.end());
     auto counts_of = [&](std::vector<long long>& out) {
       for (const auto& v : rest) {

@@ -162,3 +162,21 @@ TEST(UrdfLoader, UnsupportedContentIsRejected) {
 </robot>)"),
               HasSubstr("urdfdom rejected the model"));
 }
+
+// Found by fuzz_urdf (10-minute run): a file ending in a UTF-8 lead byte made TinyXML 2.6 read
+// past the end of the buffer (ASan: heap-buffer-overflow in TiXmlBase::ReadName). Invalid UTF-8
+// and NUL bytes are refused with their line and column before TinyXML sees the text.
+TEST(UrdfLoader, InvalidUtf8IsRefusedBeforeTheXmlParser) {
+  const std::string good = kTwoLinks;
+  EXPECT_THAT(error_of(good + "\xde"), HasSubstr("bad.urdf:6: malformed XML: not valid UTF-8"));
+  EXPECT_THAT(error_of("<robot name=\"r\xc3\">\n</robot>"),
+              HasSubstr("bad.urdf:1: malformed XML: not valid UTF-8"));
+  EXPECT_THAT(error_of("<robot name=\"\xf0\x9f\x98\">\n</robot>"), HasSubstr("not valid UTF-8"));
+  EXPECT_THAT(error_of("<robot name=\"\xc0\xaf\"/>"), HasSubstr("not valid UTF-8"));  // overlong
+  EXPECT_THAT(error_of(std::string("<robot name=\"r\"/>\n\0<x/>", 23)),
+              HasSubstr("bad.urdf:2: malformed XML: a NUL byte"));
+  // Valid multi-byte text still loads (names in UTF-8).
+  std::string named = good;
+  named.replace(named.find("name=\"r\""), 8, "name=\"r\xc3\xa9\xe2\x82\xac\"");
+  EXPECT_NO_THROW(load_urdf_string(named, "utf8.urdf", {}));
+}

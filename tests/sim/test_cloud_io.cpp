@@ -376,3 +376,28 @@ TEST(CloudIo, FridgeExportLiesOnSurfaces) {
     EXPECT_EQ(load_cloud(p), pts) << name;
   }
 }
+
+// Found by fuzz_cloud (10-minute run): a header with FIELDS twice (and binary bytes in it) made
+// PCL 1.13's PCDReader::readHeader use freed memory (ASan: heap-use-after-free). Repeated
+// keywords and non-printable header bytes are refused with their line first.
+TEST(CloudIo, RepeatedOrBinaryHeaderLinesAreRejectedBeforePcl) {
+  const std::string rest =
+      "SIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n0 0 0\n";
+  EXPECT_THAT(load_error(write_file("twice.pcd", "VERSION 0.7\nFIELDS x\nFIELDS x y z\n" + rest)),
+              HasSubstr("twice.pcd:3: PCD header: FIELDS again (first on line 2)"));
+  EXPECT_THAT(load_error(write_file("binary.pcd", "VERSION 0.7\nFIELDS x \xff y z\n" + rest)),
+              HasSubstr("binary.pcd:2: PCD header line has a byte that is not printable ASCII"));
+  EXPECT_THAT(
+      load_error(write_file("nul.pcd", std::string("VERSION 0.7\0\nFIELDS x y z\n", 26) + rest)),
+      HasSubstr("nul.pcd:1: PCD header line has a byte that is not printable ASCII"));
+  // The fuzzer's input itself.
+  std::ifstream crash(std::string(SKINAID_SOURCE_DIR) +
+                          "/tests/fuzz/corpus/cloud/crash-repeated-fields-use-after-free",
+                      std::ios::binary);
+  ASSERT_TRUE(crash) << "the reproducer is in the corpus";
+  std::string bytes((std::istreambuf_iterator<char>(crash)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(load_error(write_file("crash.pcd", bytes.substr(1))), HasSubstr("crash.pcd:"));
+  // Comments stay allowed, and a clean file still loads.
+  EXPECT_NO_THROW(
+      load_cloud(write_file("ok.pcd", "# a comment\nVERSION 0.7\nFIELDS x y z\n" + rest)));
+}
