@@ -69,10 +69,11 @@ esac
 
 if [ "$mode" = asan ]; then
   dir=${ASAN_BUILD_DIR:-$root/build-asan}
-  sanitizer_build "$dir" "-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
+  # Set before the build too: gtest_discover_tests runs each test binary when it is linked.
   export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:detect_stack_use_after_return=0:suppressions=$supp/asan.supp"
   export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$supp/ubsan.supp"
+  sanitizer_build "$dir" "-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
   # Not under ASan (docs/sanitizers.md): hardware (needs devices), fuzz (its own clang
   # ASan+UBSan build already), bench (timings), install (the consumer links the installed
   # ASan libraries without the ASan runtime). By name: the tests that replace malloc with
@@ -93,9 +94,10 @@ if [ "$mode" = tsan ]; then
     test_net_security_station test_net_depth_kinect test_security test_command_validity
     test_clock_sync test_stop_ramp test_link_protocol test_board_link test_hw_board_skin
     test_hw_hardware_skin)
+  # Set before the build too: gtest_discover_tests runs each test binary when it is linked.
+  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
   sanitizer_build "$dir" "-fsanitize=thread -fno-omit-frame-pointer" \
     "${tests[@]}" skinaid test_security_peer test_net_fake_robot
-  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
   log=$dir/logs/ctest.log
   regex="^($(IFS='|'; echo "${tests[*]}")|net_depth_kinect_)"
   # setarch -R: TSan (gcc 12) needs the address-space layout without the extra randomisation
