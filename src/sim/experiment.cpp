@@ -87,7 +87,7 @@ class OperatorRun {
         layout_(layout),
         dt_(1.0 / c.control_rate),
         sim_(scene, model, robot, layout, aid_params, c.sensors, sim_params(c)),
-        op_(op, c.approach, aid_params.feedback, 1.0 / c.control_rate),
+        op_(op, c.approach, aid_params.feedback, 1.0 / c.control_rate, c.operator_model.kind),
         delay_(c.delay, 1.0 / c.control_rate, 1),
         commands_(static_cast<std::size_t>(std::ceil(5.0 * c.control_rate)) + 16),
         seen_(static_cast<std::size_t>(std::ceil(6.0 * c.control_rate)) + 16) {
@@ -126,6 +126,28 @@ class OperatorRun {
       for (int j = 0; j < model.nq(); ++j) rest_[j] = c.rest_q[static_cast<std::size_t>(j)];
     }
     ratios_.reserve(static_cast<std::size_t>(c.timeout * c.control_rate) + 2);
+    if (c.operator_model.kind == OperatorKind::kDecision) {
+      // What the deciding operator watches: the scene (true clearances, seen through its
+      // perceptual error), the scene camera and the end-effector camera.
+      OperatorPerception perception;
+      perception.geometry = &sim_.geometry();
+      perception.eMc_hand = c.operator_model.eMc_hand;
+      perception.penalty = c.completion.penalty;
+      if (!c.operator_model.scene_camera.empty()) {
+        const auto cam = scene.cameras.find(c.operator_model.scene_camera);
+        if (cam == scene.cameras.end())
+          throw ConfigError(SourceLoc{c.file, c.operator_model.line, 0},
+                            "operator.scene_camera '" + c.operator_model.scene_camera +
+                                "' is not a camera of scene " + c.scene);
+        perception.wMc_scene = cam->second;
+        perception.has_scene_camera = true;
+      }
+      op_.set_perception(perception);
+      jacobian_ = model::Matrix6X::Zero(6, model.nq());
+      if (model.nq() > 8)
+        throw ConfigError(SourceLoc{c.file, c.operator_model.line, 0},
+                          "operator model decision supports arms of at most 8 joints");
+    }
   }
 
   static SimulationParams sim_params(const ExperimentConfig& c) {
@@ -146,6 +168,11 @@ class OperatorRun {
     return sim_;
   }
   OperatorModel& op() noexcept { return op_; }
+  //! Tell the operator which condition the next trials belong to (decision model).
+  void begin_condition(Condition cond, const std::string& phase) noexcept {
+    const int key = phase == "familiarize" ? 0 : 1 + static_cast<int>(cond);
+    op_.begin_condition(key, cond != Condition::kNone);
+  }
 
   std::vector<LogColumn> log_columns() {
     std::vector<LogColumn> cols{{"t", "s"}};
@@ -190,7 +217,10 @@ class OperatorRun {
     sim.aid().set_learning(learning);
     sim.set_distance_ignore(scene_.find(target->id));
     sim.reset(rest_, seed_of(seed, {1}));
+    op_.set_target_object(scene_.find(target->id));
     op_.start_trial(target->wMpregrasp, seed_of(seed, {2}));
+    const bool decision = op_.kind() == OperatorKind::kDecision;
+    const double cue_rt = std::min(op_.params().rt_haptic, op_.params().rt_audio);
     delay_.reset(seed_of(seed, {3}));
     commands_.clear();
     seen_head_ = 0;
@@ -226,6 +256,12 @@ class OperatorRun {
       p.wMe = view.wMe;
       p.collisions = view.collisions;
       p.r_max = feel ? r_max_fb : 0.0;
+      if (decision) {
+        // The cue is noticed a modality reaction time after it arrives (force and sound both
+        // come over the feedback path); the arm's speed limits from its current Jacobian.
+        p.r_cue = feel ? seen_at(fb + cue_rt).r_max : 0.0;
+        arm_limits(sim, p.arm);
+      }
       Command cmd;
       op_.command(t, p, feel, cmd.twist, cmd.stylus);
       commands_.push(t, cmd, delay_.command_delay());
@@ -311,6 +347,7 @@ class OperatorRun {
       rec.w_max.push_back(net.max_weight());
     }
     op_.end_trial(rec.collisions);
+    if (decision) rec.operator_speed = op_.mean_speed();
   }
 
  private:
@@ -324,6 +361,26 @@ class OperatorRun {
     auto back = static_cast<std::size_t>(std::max(0.0, std::round(lag / dt_)));
     back = std::min(back, seen_count_ - 1);
     return seen_[(seen_head_ + seen_.size() - 1 - back) % seen_.size()];
+  }
+
+  // Joint velocity per unit tip velocity along tip x and z, over each joint's velocity limit
+  // (damped pseudo-inverse of the tip's position Jacobian).
+  void arm_limits(Simulation& sim, Eigen::Matrix<double, 8, 2>& out) noexcept {
+    out.setZero();
+    const model::Model& m = sim.aid().model();
+    if (model::tip_jacobian(m, sim.data(), jacobian_) != Status::kOk) return;
+    const Eigen::Matrix3d bRe = sim.data().bMl.back().linear();
+    const auto jv = jacobian_.topRows<3>();
+    const Eigen::Matrix3d jjt = jv * jv.transpose() + 1e-4 * Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d inv = jjt.inverse();
+    for (int a = 0; a < 2; ++a) {
+      const Eigen::Vector3d u = bRe.col(a == 0 ? 0 : 2);
+      const Eigen::Vector3d y = inv * u;
+      for (int j = 0; j < m.nq() && j < 8; ++j) {
+        const double lim = m.joints()[static_cast<std::size_t>(m.joint_of_dof(j))].velocity;
+        if (std::isfinite(lim) && lim > 0.0) out(j, a) = jv.col(j).dot(y) / lim;
+      }
+    }
   }
 
   const ExperimentConfig& c_;
@@ -340,6 +397,7 @@ class OperatorRun {
   std::size_t seen_head_ = 0, seen_count_ = 0;
   std::vector<double> ratios_;
   Eigen::VectorXd rest_;
+  model::Matrix6X jacobian_;
 };
 
 // The session plan of one phase: `reps` trials of every task per session, seeded order.
@@ -385,7 +443,11 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
   const model::Model model = model::load_urdf_file(robot.urdf, robot.chain);
   const skin::SkinLayout layout = skin::load_layout_checked(c.layout);
   const aid::AidParams aid_params = aid::load_aid_params(c.aid);
-  const OperatorPopulation pop = load_population(c.population);
+  // A fixed-speed run draws its operators without the decision model's parameters, so they
+  // are the operators it drew before that model existed.
+  const OperatorPopulation pop = c.operator_model.kind == OperatorKind::kFixedSpeed
+                                     ? without_decision_params(load_population(c.population))
+                                     : load_population(c.population);
   for (const auto& l : layout.links) out.links.push_back(l.link);
   // The depth camera (fused condition, depth distance): camera and parameters checked here, once.
   std::optional<OperatorRun::DepthSetup> depth_setup;
@@ -492,6 +554,7 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
     for (int k = 0; k < c.pretrain_trials; ++k) {
       TrialRecord rec;
       const int task = c.training_tasks[static_cast<std::size_t>(k) % c.training_tasks.size()];
+      run.begin_condition(Condition::kLearned, "train");
       training.begin(run.op(), true, rec);
       run.trial(Condition::kLearned, rec.learning, task,
                 seed_of(c.seed, {200, static_cast<std::uint64_t>(k)}), rec, nullptr);
@@ -553,6 +616,7 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
                     {"task", std::to_string(p.rec.task)},
                     {"seed", std::to_string(p.rec.seed)}});
           }
+          run.begin_condition(p.rec.condition, p.rec.phase);
           training.begin(run.op(), p.learning, p.rec);
           run.trial(p.rec.condition, p.rec.learning, p.rec.task, p.rec.seed, p.rec, log.get());
           training.end(run.op(), p.rec);

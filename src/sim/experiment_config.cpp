@@ -130,7 +130,8 @@ ExperimentConfig load_experiment_config(const std::string& path) {
                                              "training",  "measured",       "pretrain_trials",
                                              "delay",     "trial",          "distance",
                                              "approach",  "completion",     "logs",
-                                             "paper",     "depth",          "servo"});
+                                             "paper",     "depth",          "servo",
+                                             "operator"});
   r.read(root, "name", "experiment", c.name);
   r.read_optional(root, "description", "experiment", c.description);
   int seed = 1;
@@ -309,6 +310,33 @@ ExperimentConfig load_experiment_config(const std::string& path) {
     r.read_optional(n, "max_rate", ctx, p.max_rate);
     r.read_optional(n, "penalty", ctx, p.penalty);
     r.read_optional(n, "episode_gap", ctx, p.episode_gap);
+  }
+  if (const YAML::Node n = root["operator"]; n && r.expect_map(n, "experiment.operator")) {
+    const std::string ctx = "experiment.operator";
+    r.reject_unknown_keys(n, ctx, {"model", "scene_camera", "hand_camera"});
+    OperatorModelConfig& o = c.operator_model;
+    o.line = r.loc(n).line;
+    std::string model = "decision";
+    r.read_optional(n, "model", ctx, model);
+    if (model == "fixed-speed") {
+      o.kind = OperatorKind::kFixedSpeed;
+    } else if (model == "decision") {
+      o.kind = OperatorKind::kDecision;
+    } else {
+      r.error(n["model"], ctx, "model must be decision or fixed-speed, got '" + model + "'");
+    }
+    r.read_optional(n, "scene_camera", ctx, o.scene_camera);
+    if (const YAML::Node m = n["hand_camera"]; m && r.expect_map(m, ctx + ".hand_camera")) {
+      r.reject_unknown_keys(m, ctx + ".hand_camera", {"xyz", "rpy"});
+      std::vector<double> xyz{0, 0, 0}, rpy{0, 0, 0};
+      r.read(m, "xyz", ctx + ".hand_camera", xyz);
+      r.read(m, "rpy", ctx + ".hand_camera", rpy);
+      if (xyz.size() == 3 && rpy.size() == 3) {
+        o.eMc_hand = pose_from_xyz_rpy({xyz[0], xyz[1], xyz[2]}, {rpy[0], rpy[1], rpy[2]});
+      } else {
+        r.error(m, ctx + ".hand_camera", "xyz and rpy need 3 values each");
+      }
+    }
   }
   if (const YAML::Node n = root["logs"]; n && r.expect_map(n, "experiment.logs")) {
     r.reject_unknown_keys(n, "experiment.logs", {"operator", "all"});

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <string>
@@ -316,4 +317,221 @@ TEST(OperatorPopulation, BadFilesAreReportedWithTheirLine) {
   expect_error("parameters:\n  speed: {dist: normal, mean: 0.1, sd: 0.01, min: 0.2, max: 0.1}\n",
                "min must not exceed max");
   expect_error("parameters:\n  speed: {dist: normal, mean: -0.1, sd: 0.01}\n", "do not validate");
+}
+
+// ---- The decision model (docs/operator-model.md) ----
+
+namespace {
+
+OperatorModel decision_operator(const OperatorParams& p) {
+  return OperatorModel(p, ApproachPlan{}, aid::FeedbackParams{}, kDt, OperatorKind::kDecision);
+}
+
+}  // namespace
+
+TEST(DecisionOperator, ExpectedCostSpeedFallsAsClearanceFalls) {
+  // An 8 cm sub-movement near an obstacle. (For long sub-movements into a clearance far below the
+  // motor noise the expected-cost optimum turns fast again: the collision is likely at any
+  // affordable speed, so time wins; docs/operator-model.md, "what it predicts".)
+  OperatorModel op = decision_operator(OperatorParams{});
+  op.begin_condition(1, false);
+  double previous = 1e9;
+  const double clearances[] = {0.20, 0.08, 0.04, 0.02, 0.01};
+  for (double c : clearances) {
+    const double v = op.optimal_speed(0.08, 0.03, c, 0.003, 0.3);
+    EXPECT_LE(v, previous) << "clearance " << c;
+    previous = v;
+  }
+  EXPECT_LT(op.optimal_speed(0.08, 0.03, 0.01, 0.003, 0.3),
+            0.75 * op.optimal_speed(0.08, 0.03, 0.20, 0.003, 0.3));
+  // Larger perceptual uncertainty about the clearance: slower too.
+  EXPECT_LT(op.optimal_speed(0.08, 0.03, 0.03, 0.008, 0.3),
+            op.optimal_speed(0.08, 0.03, 0.03, 0.001, 0.3));
+}
+
+TEST(DecisionOperator, ExpectedCostSpeedFallsAsMotorNoiseRises) {
+  OperatorParams steady, shaky;
+  steady.noise = 0.04;
+  shaky.noise = 0.12;
+  OperatorModel a = decision_operator(steady), b = decision_operator(shaky);
+  a.begin_condition(1, false);
+  b.begin_condition(1, false);
+  const double va = a.optimal_speed(0.08, 0.03, 0.02, 0.003, 0.3);
+  const double vb = b.optimal_speed(0.08, 0.03, 0.02, 0.003, 0.3);
+  EXPECT_LT(vb, va);
+  // Free space: both at the cap, noise does not matter.
+  EXPECT_DOUBLE_EQ(a.optimal_speed(0.15, 0.02, 0.3, 0.003, 0.2), 0.2);
+  EXPECT_DOUBLE_EQ(b.optimal_speed(0.15, 0.02, 0.3, 0.003, 0.2), 0.2);
+}
+
+TEST(DecisionOperator, DepthErrorAlongTheCameraAxisIsLargerThanLateral) {
+  OperatorParams p;
+  OperatorModel op = decision_operator(p);
+  // Only the end-effector camera (looking along tip x, here world x): a point 0.5 m ahead.
+  const Eigen::Isometry3d wMe = Eigen::Isometry3d::Identity();
+  const Eigen::Isometry3d wMc = wMe * OperatorPerception::default_hand_camera();
+  const Eigen::Vector3d axis = wMc.linear().col(2);
+  const Eigen::Vector3d point = wMc.translation() + 0.5 * axis;
+  const Eigen::Matrix3d cov = op.perceptual_covariance(point, wMe);
+  const Eigen::Vector3d side = wMc.linear().col(0);
+  const double along = axis.dot(cov * axis), across = side.dot(cov * side);
+  EXPECT_NEAR(std::sqrt(along / across), p.depth_ratio, 1e-6 * p.depth_ratio);
+  EXPECT_NEAR(std::sqrt(across), p.percept_lateral * 0.5, 1e-9);
+  // The error grows with distance.
+  EXPECT_GT(axis.dot(op.perceptual_covariance(wMc.translation() + 1.0 * axis, wMe) * axis), along);
+  // A second camera looking across the first one's axis: fused by inverse variance, the depth
+  // error along the first axis shrinks to about the second camera's lateral error.
+  OperatorPerception two;
+  two.has_scene_camera = true;
+  two.wMc_scene.linear() =
+      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+      wMc.linear();  // its z is perpendicular to the hand camera's
+  two.wMc_scene.translation() = point - 0.5 * two.wMc_scene.linear().col(2);
+  op.set_perception(two);
+  const Eigen::Matrix3d fused = op.perceptual_covariance(point, wMe);
+  EXPECT_LT(axis.dot(fused * axis), 0.05 * along);
+  EXPECT_LE(axis.dot(fused * axis), std::pow(p.percept_lateral * 0.5, 2) * (1 + 1e-9));
+}
+
+TEST(DecisionOperator, TrustRisesAfterWarnedNearMissesAndFallsMoreAfterAnUnwarnedCollision) {
+  OperatorParams p;
+  OperatorModel op = decision_operator(p);
+  op.begin_condition(2, true);
+  const double t0 = op.trust(2);
+  EXPECT_DOUBLE_EQ(t0, p.trust0);
+  op.start_trial(goal(), 1);
+  op.observe(0.2, true, true, false);  // the aid warned, the near-miss did not become contact
+  op.end_trial(0);
+  const double t1 = op.trust(2);
+  EXPECT_GT(t1, t0);
+  op.start_trial(goal(), 2);
+  op.observe(0.2, true, false, true);  // a collision without a warning
+  op.end_trial(1);
+  const double t2 = op.trust(2);
+  EXPECT_LT(t2, t1);
+  EXPECT_GT(t1 - t2, t1 - t0);  // failures move trust more than successes
+  // Without an aid there is nothing to trust: the same events leave trust alone.
+  op.begin_condition(1, false);
+  op.start_trial(goal(), 3);
+  op.observe(0.2, true, true, false);
+  op.observe(0.2, true, false, true);
+  op.end_trial(1);
+  EXPECT_DOUBLE_EQ(op.trust(1), p.trust0);
+}
+
+TEST(DecisionOperator, PerConditionRiskEstimatesAreIndependent) {
+  OperatorModel op = decision_operator(OperatorParams{});
+  op.begin_condition(1, false);
+  op.begin_condition(2, true);
+  const double prior = op.risk(2);
+  EXPECT_DOUBLE_EQ(prior, 1.0);  // no evidence: the operator believes its own noise model
+  op.begin_condition(1, false);
+  for (int i = 0; i < 5; ++i) op.observe(0.05, true, false, true);  // riskier than predicted
+  EXPECT_GT(op.risk(1), 2.0);
+  EXPECT_DOUBLE_EQ(op.risk(2), prior);
+  op.begin_condition(2, true);
+  for (int i = 0; i < 5; ++i) op.observe(0.3, false, false, false);  // safer than predicted
+  EXPECT_LT(op.risk(2), 1.0);
+  EXPECT_GT(op.risk(1), 2.0);
+  // Riskier belief: slower near obstacles in that condition.
+  op.begin_condition(1, false);
+  const double v1 = op.optimal_speed(0.08, 0.03, 0.02, 0.003, 0.3);
+  op.begin_condition(3, false);
+  EXPECT_LT(v1, op.optimal_speed(0.08, 0.03, 0.02, 0.003, 0.3));
+}
+
+TEST(DecisionOperator, NewConditionsStartFromTheFamiliarizationAndForget) {
+  OperatorParams p;
+  OperatorModel op = decision_operator(p);
+  op.begin_condition(0, false);
+  for (int i = 0; i < 3; ++i) op.observe(0.1, true, false, true);
+  const double fam = op.risk(0);
+  EXPECT_GT(fam, 1.0);
+  op.begin_condition(4, true);
+  EXPECT_DOUBLE_EQ(op.risk(4), fam);
+  EXPECT_DOUBLE_EQ(op.trust(4), p.trust0);
+  // Clean trials discount the evidence: the estimate relaxes towards the prior.
+  for (int k = 0; k < 20; ++k) {
+    op.start_trial(goal(), static_cast<std::uint64_t>(k));
+    op.end_trial(0);
+  }
+  EXPECT_LT(op.risk(4), fam);
+  EXPECT_GT(op.risk(4), 1.0 - 1e-12);
+}
+
+TEST(DecisionOperator, TrustLowersThePerceivedRiskAndRaisesTheSpeed) {
+  OperatorParams p;
+  p.trust0 = 0.0;
+  OperatorModel none = decision_operator(p);
+  p.trust0 = 1.0;
+  OperatorModel trusting = decision_operator(p);
+  none.begin_condition(2, true);
+  trusting.begin_condition(2, true);
+  EXPECT_GT(trusting.optimal_speed(0.08, 0.03, 0.02, 0.003, 0.3),
+            none.optimal_speed(0.08, 0.03, 0.02, 0.003, 0.3));
+}
+
+TEST(DecisionOperator, ReachesTheGoalWithinTheDeviceSpeedLimit) {
+  OperatorParams p = quiet_operator();
+  p.steer = 1.0;
+  p.speed = 5.0;  // would go very fast; the stylus range x gain caps it
+  OperatorModel op = decision_operator(p);
+  op.begin_condition(1, false);
+  const Outcome out = reach(op, 0.3, 4);
+  ASSERT_GT(out.time, 0.0);
+  EXPECT_LT(out.error, 0.01);
+  EXPECT_GT(op.mean_speed(), 0.0);
+  EXPECT_LE(op.mean_speed(), p.gain * std::max(p.stylus_x, p.stylus_z) + 1e-9);
+  // Same seed, same trial.
+  OperatorModel again = decision_operator(p);
+  again.begin_condition(1, false);
+  const Outcome twice = reach(again, 0.3, 4);
+  EXPECT_DOUBLE_EQ(twice.time, out.time);
+}
+
+TEST(DecisionOperator, ARisingAidCueStopsTheSubmovement) {
+  OperatorParams q = quiet_operator();
+  q.delay_estimate = 0.3;  // so the wait after the stop lasts
+  OperatorModel op = decision_operator(q);
+  op.begin_condition(2, true);
+  op.start_trial(goal(), 5);
+  Percept p;
+  p.wMe = start();
+  model::Vector6 tw;
+  Eigen::Vector3d stylus;
+  double t = 0.0;
+  for (; t < 0.2; t += kDt) ASSERT_EQ(op.command(t, p, true, tw, stylus), Status::kOk);
+  ASSERT_STREQ(op.phase(), "move");
+  p.r_max = 2.0;
+  p.r_cue = 2.0;  // the cue noticed
+  ASSERT_EQ(op.command(t, p, true, tw, stylus), Status::kOk);
+  EXPECT_STREQ(op.phase(), "wait");
+  EXPECT_DOUBLE_EQ(tw.head<3>().norm(), 0.0);
+  // The fixed-speed model ignores the cue.
+  OperatorModel fixed(q, ApproachPlan{}, aid::FeedbackParams{}, kDt);
+  fixed.start_trial(goal(), 5);
+  p.r_cue = 0.0;
+  p.r_max = 0.0;
+  for (t = 0.0; t < 0.2; t += kDt) fixed.command(t, p, true, tw, stylus);
+  p.r_cue = 2.0;
+  fixed.command(t, p, true, tw, stylus);
+  EXPECT_STREQ(fixed.phase(), "move");
+}
+
+TEST(DecisionOperator, DecisionParametersAreValidatedAndDroppedForFixedSpeed) {
+  OperatorParams p;
+  p.depth_ratio = 0.5;
+  p.trust_up = 0.0;
+  const std::string all = p.validate().to_string();
+  EXPECT_NE(all.find("depth_ratio"), std::string::npos) << all;
+  EXPECT_NE(all.find("trust_up"), std::string::npos) << all;
+  const OperatorPopulation pop =
+      load_population(skinaid::testing::calib("operators/population.yaml"));
+  const OperatorPopulation fixed = without_decision_params(pop);
+  const auto& names = decision_param_names();
+  EXPECT_LT(fixed.params.size(), pop.params.size());
+  for (const auto& [name, d] : fixed.params)
+    EXPECT_EQ(std::find(names.begin(), names.end(), name), names.end()) << name;
+  // Every shipped parameter names its source.
+  for (const auto& [name, d] : pop.params) EXPECT_FALSE(d.source.empty()) << name;
 }

@@ -105,6 +105,16 @@ struct ServoAssistConfig {
 };
 
 //! An experiment configuration (calib/experiments/*.yaml; format in the README).
+//! Section `operator`: which operator model drives the trials and what it watches.
+struct OperatorModelConfig {
+  OperatorKind kind = OperatorKind::kDecision;  //!< `model: decision` (default) or fixed-speed
+  //! Scene camera the operator watches (paper 4.3.2: behind the user); empty: none.
+  std::string scene_camera = "behind_user";
+  //! End-effector camera in the tip frame (optical frame, z along the view).
+  Eigen::Isometry3d eMc_hand = OperatorPerception::default_hand_camera();
+  int line = 0;  //!< line of the section in the file (0: not given)
+};
+
 struct ExperimentConfig {
   std::string file;  //!< where it was read from
   std::string name, description;
@@ -131,6 +141,7 @@ struct ExperimentConfig {
   bool sensor_noise = true;
   ApproachPlan approach;
   CompletionParams completion;
+  OperatorModelConfig operator_model;  //!< section `operator`
   int log_operator = 1;  //!< write run logs of this operator's first measured repetition of
                          //!< each task in each condition (0: none)
   bool log_all = false;  //!< log every trial of that operator (all phases), not just one per task

@@ -38,6 +38,31 @@
 //!    (speed and rate times `explore`, set_exploring()); the experiment runner ends the learning
 //!    once the operator has a comfortable level of aid ("could decide when the training should
 //!    be ended"): a clean trial in which the aid was felt for at least `comfort` seconds.
+//!
+//! Two models share this class (OperatorKind, the experiment's `operator: {model: ...}`):
+//!  - fixed-speed: everything above; one preferred speed per operator adapted across trials.
+//!  - decision (the default): the same sub-movements, move-and-wait, back-off, exploring and
+//!    comfort, but each sub-movement's speed is chosen by expected cost (docs/operator-model.md):
+//!     * perception through two cameras (the scene camera behind the user and the end-effector
+//!       camera): per camera a lateral error sd proportional to the viewing distance and a depth
+//!       error `depth_ratio` times larger along the camera's viewing axis, fused by inverse
+//!       variance; drawn once per sub-movement (one look), applied to the perceived tip position
+//!       and to the perceived clearance of the hand to the nearest obstacle along the planned
+//!       motion (scene geometry, the target excluded);
+//!     * expected cost E[C](v) = MT(v) + penalty * P'(collision | v, clearance) over a grid of
+//!       peak speeds (Trommershaeuser, Maloney & Landy 2003; Dean, Wu & Maloney 2007), with
+//!       P from the operator's own signal-dependent motor noise and perceptual sd, a softmax
+//!       choice (temperature `choice_temp`); speed capped by the steering law (v <= W / tau,
+//!       Accot & Zhai 1997), the device (stylus range x gain) and the arm (joint velocity
+//!       limits through the Jacobian, Percept::arm);
+//!     * a per-condition risk estimate kappa (Gamma-Poisson rate ratio of observed to predicted
+//!       near-misses and collisions, with exponential forgetting) and a per-condition trust in
+//!       the aid T (Lee & See 2004) that rises after warned near-misses and falls more after
+//!       unwarned collisions: P' = kappa P (1 - T aid_effect) in aided conditions (risk
+//!       compensation, Wilde 1982);
+//!     * the aid's cue (haptic force and audio, noticed after the feedback delay and the
+//!       modality's reaction time, Percept::r_cue): a rising cue stops the sub-movement
+//!       (the operator waits and re-plans).
 //! Deterministic for a seed. command() allocates nothing and never throws.
 
 #include <Eigen/Geometry>
@@ -51,6 +76,10 @@
 #include "skinaid/core/diagnostics.hpp"
 #include "skinaid/core/status.hpp"
 #include "skinaid/model/kinematics.hpp"
+
+namespace skinaid::sim {
+class SceneGeometry;
+}
 
 namespace skinaid::sim {
 
@@ -89,6 +118,24 @@ struct OperatorParams {
   //! which the aid slowed the arm (r_max > 1) for at least this long; 0: never (learning stays
   //! on for all training trials) [s].
   double comfort = 0.0;
+
+  // Decision model only (ignored by fixed-speed; see docs/operator-model.md for sources).
+  double percept_lateral = 0.003;  //!< lateral position error sd per viewing distance [1]
+  double depth_ratio = 10.0;       //!< depth (along the viewing axis) / lateral error sd [1]
+  double choice_temp = 0.1;        //!< softmax temperature of the speed choice [s]
+  double steer_tau = 0.3;          //!< steering law: peak speed <= free width / steer_tau [s]
+  double stylus_x = 0.08;          //!< stylus range from its origin along x (tip x) [m]
+  double stylus_z = 0.06;          //!< stylus range from its origin along z (tip z) [m]
+  double risk_prior = 2.0;         //!< prior strength of the risk estimate [events]
+  double risk_discount = 0.9;      //!< per-trial forgetting of the risk evidence [1]
+  double near_miss = 0.01;         //!< clearance below which a pass counts as a near-miss [m]
+  double trust0 = 0.5;             //!< trust in the aid at the start of a condition [1]
+  double trust_up = 0.1;           //!< trust step towards 1 after a warned near-miss [1]
+  double trust_down = 0.2;         //!< trust step towards 0 after an unwarned collision [1]
+  double aid_effect = 0.5;         //!< believed share of collisions a trusted aid prevents [1]
+  double trust_window = 1.0;       //!< a cue this recent counts as a warning [s]
+  double rt_haptic = 0.14;         //!< reaction time to a kinesthetic cue [s]
+  double rt_audio = 0.15;          //!< reaction time to an auditory cue [s]
   //! Every problem, e.g. "operator.speed must be > 0, got -1".
   Diagnostics validate(const SourceLoc& where = {}) const;
 };
@@ -116,6 +163,28 @@ struct OperatorPopulation {
 OperatorPopulation load_population(const std::string& path);
 //! Names of the OperatorParams fields a population may set.
 const std::vector<std::string>& operator_param_names();
+//! The fields only the decision model reads (a fixed-speed run draws without them, so its
+//! operators are the ones it drew before the decision model existed).
+const std::vector<std::string>& decision_param_names();
+//! The population without the decision model's fields.
+OperatorPopulation without_decision_params(const OperatorPopulation& pop);
+
+//! Which operator model drives the arm (experiment section `operator`).
+enum class OperatorKind { kFixedSpeed, kDecision };
+const char* to_string(OperatorKind k) noexcept;
+
+//! How the decision model perceives the scene: the geometry (true clearances) and the two
+//! cameras the paper's operators watched (4.3.2). Not owned.
+struct OperatorPerception {
+  const SceneGeometry* geometry = nullptr;  //!< nullptr: no obstacles perceived
+  //! Fixed scene camera, optical frame (z along the view), world; has_scene_camera false: none.
+  Eigen::Isometry3d wMc_scene = Eigen::Isometry3d::Identity();
+  bool has_scene_camera = false;
+  //! End-effector camera in the tip frame, optical frame (z along the view).
+  Eigen::Isometry3d eMc_hand = default_hand_camera();
+  double penalty = 10.0;  //!< collision penalty the operator was told [s] (paper 4.3.3)
+  static Eigen::Isometry3d default_hand_camera();
+};
 
 //! The approach to a pre-grasp pose: distances back along the goal's approach axis (tip x) of
 //! the intermediate waypoints, with their tolerances, and the final tolerances.
@@ -136,6 +205,13 @@ struct Percept {
   Eigen::Isometry3d wMe = Eigen::Isometry3d::Identity();  //!< tip pose, world frame
   int collisions = 0;  //!< collision episodes seen so far in this trial
   double r_max = 0.0;  //!< the aid's ratio as fed back (0 when no aid) [1]
+  //! Decision model: the aid's cue as noticed (r_max lagged further by the cue reaction time;
+  //! 0 when no aid) [1].
+  double r_cue = 0.0;
+  //! Decision model: joint velocity per unit tip velocity along tip x (column 0) and tip z
+  //! (column 1), each joint's row divided by its velocity limit; rows beyond the arm's joints
+  //! zero. All zero: no arm limit known.
+  Eigen::Matrix<double, 8, 2> arm = Eigen::Matrix<double, 8, 2>::Zero();
 };
 
 class OperatorModel {
@@ -143,7 +219,40 @@ class OperatorModel {
   //! dt: control tick [s]; feedback: the haptic parameters (eq. 1, 2, 6). Throws ConfigError
   //! for invalid parameters.
   OperatorModel(const OperatorParams& params, const ApproachPlan& plan,
-                const aid::FeedbackParams& feedback, double dt);
+                const aid::FeedbackParams& feedback, double dt,
+                OperatorKind kind = OperatorKind::kFixedSpeed);
+
+  OperatorKind kind() const noexcept { return kind_; }
+  //! Decision model: what it sees with (kept by pointer; must outlive the model).
+  void set_perception(const OperatorPerception& perception) noexcept { perception_ = perception; }
+  //! Decision model: the scene object to grasp (excluded from the clearances; -1: none).
+  void set_target_object(int object) noexcept { target_object_ = object; }
+  //! Decision model: the condition the next trials belong to (its own risk estimate and
+  //! trust). key 0 is the familiarization; a key seen for the first time starts from the
+  //! familiarization's risk evidence and trust0. `aided`: the operator knows an aid is on.
+  void begin_condition(int key, bool aided) noexcept;
+  static constexpr int kMaxConditions = 8;
+  //! Decision model: the risk estimate kappa of condition `key` (observed / predicted events).
+  double risk(int key) const noexcept;
+  //! Decision model: trust in the aid of condition `key`.
+  double trust(int key) const noexcept;
+  //! Decision model: clean-up-free probes for tests: the expected-cost-optimal peak speed (no
+  //! choice noise) of a sub-movement of amplitude `distance` [m] to tolerance `width` [m] with
+  //! perceived clearance `clearance` [m] and perceptual clearance sd `sigma_percept` [m], under
+  //! the current condition's risk and trust; `v_cap` the device/arm/steering cap [m/s].
+  double optimal_speed(double distance, double width, double clearance, double sigma_percept,
+                       double v_cap) const noexcept;
+  //! Decision model: fused perceptual position covariance of a point p_w [m] seen with the tip
+  //! at wMe (both cameras) [m^2].
+  Eigen::Matrix3d perceptual_covariance(const Eigen::Vector3d& p_w,
+                                        const Eigen::Isometry3d& wMe) const noexcept;
+  //! Decision model: feed one sub-movement's outcome to the current condition's estimates as
+  //! if it had been observed (tests; the model calls the same code). `predicted`: the model's
+  //! predicted event probability; `event`: near-miss or collision; `warned`: a cue preceded it;
+  //! `collision`: the event was a collision.
+  void observe(double predicted, bool event, bool warned, bool collision) noexcept;
+  //! Mean chosen peak speed of the sub-movements of the current trial [m/s] (decision model).
+  double mean_speed() const noexcept { return speed_count_ > 0 ? speed_sum_ / speed_count_ : 0.0; }
 
   //! A new trial towards the pre-grasp pose wMgoal (world frame), noise seeded.
   void start_trial(const Eigen::Isometry3d& wMgoal, std::uint64_t seed) noexcept;
@@ -176,11 +285,48 @@ class OperatorModel {
   // yaw about tip y, z, including steering towards the waypoint).
   void errors(const Eigen::Isometry3d& wMe, int i, Eigen::Vector3d& dp,
               Eigen::Vector2d& rot) const noexcept;
-  void plan(double t, const Eigen::Isometry3d& wMe) noexcept;
+  void plan(double t, const Eigen::Isometry3d& wMe_true, const Percept& percept) noexcept;
   double fitts(double distance, double width) const noexcept;
   // Factor on the preferred speed and rate in this trial: caution after collisions, times the
   // explore factor while exploring the aid.
   double pace() const noexcept { return trial_factor_ * (exploring_ ? p_.explore : 1.0); }
+
+  // Decision model.
+  struct ConditionState {
+    bool used = false;
+    bool aided = false;
+    double events = 0.0, predicted = 0.0;  // discounted evidence
+    double trust = 0.5;
+    int successes = 0, failures = 0;  // this trial, applied at end_trial
+  };
+  double clearance_at(const Eigen::Isometry3d& wMe, Eigen::Vector3d* closest) const noexcept;
+  // Device and arm cap on the peak speed along tip x-z direction u [m/s].
+  double speed_cap(const Eigen::Vector2d& u, const Percept& percept) const noexcept;
+  double predicted_probability(double distance, double v_peak, double clearance,
+                               double sigma_percept) const noexcept;
+  double perceived_factor() const noexcept;
+  void finish_submovement(double t) noexcept;
+  void decide(double t, const Eigen::Isometry3d& wMe_seen, const Eigen::Vector3d& dp, double aim,
+              double dxz, double theta, double w, const Percept& percept, double& speed) noexcept;
+
+  OperatorKind kind_ = OperatorKind::kFixedSpeed;
+  OperatorPerception perception_;
+  int target_object_ = -1;
+  ConditionState conditions_[kMaxConditions];
+  int key_ = 0;
+  Eigen::Vector3d percept_err_ = Eigen::Vector3d::Zero();  // this look's position error, world
+  double clear_err_ = 0.0;                                 // this look's clearance error [m]
+  double sub_predicted_ = 0.0;  // predicted event probability of the current sub-movement
+  double sub_min_clear_ = 1e9;  // smallest clearance seen during it
+  bool sub_open_ = false;       // a decided sub-movement whose outcome is pending
+  bool sub_collided_ = false;
+  bool sub_warned_ = false;  // a cue was noticed shortly before it started
+  double last_t_ = 0.0;
+  double last_cue_t_ = -1e9;  // last time a cue was noticed
+  double r_cue_prev_ = 0.0;
+  double speed_sum_ = 0.0;
+  int speed_count_ = 0;
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
 
   OperatorParams p_;
   ApproachPlan plan_;
