@@ -77,6 +77,7 @@ constexpr double kClearanceHorizon = 0.3;  // clearances are looked for within t
 constexpr int kSpeedGrid = 32;             // candidate peak speeds per sub-movement
 constexpr double kMinSpeed = 0.01;         // slowest candidate [m/s]
 constexpr int kPathSamples = 4;            // clearance samples along a planned sub-movement
+constexpr double kFramePeriod = 0.04;      // the operator's video: 25 frames per second [s]
 
 double normal_tail(double z) noexcept {
   return 0.5 * std::erfc(z / std::sqrt(2.0));
@@ -344,6 +345,7 @@ void OperatorModel::start_trial(const Eigen::Isometry3d& wMgoal, std::uint64_t s
   r_cue_prev_ = 0.0;
   speed_sum_ = 0.0;
   speed_count_ = 0;
+  last_frame_t_ = -1e9;
 }
 
 void OperatorModel::begin_condition(int key, bool aided) noexcept {
@@ -505,9 +507,10 @@ void OperatorModel::decide(double t, const Eigen::Isometry3d& wMe_seen, const Ei
   }
   const double c_seen = std::max(1e-3, c_true + clear_err_);
   const double explore = exploring_ ? p_.explore : 1.0;
-  // Caps: the operator's own preferred speed, the device and the arm, the steering law on the
-  // free width (twice the clearance).
-  double cap = std::min({p_.speed, speed_cap(u, percept), 2.0 * c_seen / p_.steer_tau});
+  // Caps: the device and the arm, the steering law on the free width (twice the clearance).
+  // No preferred-speed ceiling: in free space the expected cost is flat above the Fitts-limited
+  // speed, so the device's range is what stops the operator.
+  double cap = std::min(speed_cap(u, percept), 2.0 * c_seen / p_.steer_tau);
   cap = std::max(cap, kMinSpeed);
   // Expected cost of each candidate peak speed, softmax choice.
   const double amp = aim * dxz;
@@ -705,7 +708,9 @@ Status OperatorModel::command(double t, const Percept& percept, bool aid_force,
       last_cue_t_ = t;
     }
     r_cue_prev_ = cue;
-    if (sub_open_) {
+    // The outcome of the pending sub-movement as seen on the video (at its frame rate).
+    if (sub_open_ && t - last_frame_t_ >= kFramePeriod - 1e-9) {
+      last_frame_t_ = t;
       const double c = clearance_at(percept.wMe, nullptr) + clear_err_;
       sub_min_clear_ = std::min(sub_min_clear_, c);
     }

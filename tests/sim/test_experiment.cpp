@@ -498,3 +498,89 @@ TEST(Experiment, ServoConditionRunsTheAssistThroughTheLearnedAid) {
   }
   expect_error("bad_servo", "conditions: [none, servo]\nservo: {rate: 0}\n", "servo.rate");
 }
+
+TEST(Experiment, OperatorSectionSelectsTheModelAndIsChecked) {
+  const ExperimentConfig def = load_experiment_config(write_config("op_default", "operators: 1\n"));
+  EXPECT_EQ(def.operator_model.kind, OperatorKind::kDecision);
+  EXPECT_EQ(def.operator_model.scene_camera, "behind_user");
+  const ExperimentConfig c = load_experiment_config(
+      write_config("op_all_keys",
+                   "operators: 1\noperator: {model: fixed-speed, scene_camera: overview, "
+                   "hand_camera: {xyz: [-0.1, 0.0, 0.04], rpy: [0, 0, 0]}}\n"));
+  EXPECT_EQ(c.operator_model.kind, OperatorKind::kFixedSpeed);
+  EXPECT_EQ(c.operator_model.scene_camera, "overview");
+  EXPECT_NEAR(c.operator_model.eMc_hand.translation().x(), -0.1, 1e-12);
+  EXPECT_GT(c.operator_model.line, 0);
+  expect_error("op_bad_model", "operators: 1\noperator: {model: clever}\n",
+               "model must be decision or fixed-speed");
+  expect_error("op_bad_key", "operators: 1\noperator: {modle: decision}\n", "modle");
+  expect_error("op_bad_hand", "operators: 1\noperator: {hand_camera: {xyz: [0, 0]}}\n",
+               "xyz and rpy need 3 values");
+  expect_error("op_bad_camera",
+               "operators: 1\nconditions: [none]\ntasks: [1]\n"
+               "familiarization: {sessions: 0, repetitions: 0}\n"
+               "training: {sessions: 0, repetitions: 0}\n"
+               "operator: {scene_camera: ceiling}\n",
+               "not a camera of scene");
+}
+
+namespace {
+
+ExperimentResult small_run(const std::string& name, const std::string& extra, int jobs = 1) {
+  const ExperimentConfig c = load_experiment_config(write_config(
+      name,
+      "operators: 2\nconditions: [none, learned]\ntasks: [1, 3]\n"
+      "familiarization: {sessions: 1, repetitions: 1}\n"
+      "training: {sessions: 1, repetitions: 1}\nmeasured: {sessions: 1, repetitions: 1}\n" +
+          extra));
+  RunOptions o;
+  o.jobs = jobs;
+  return run_experiment(c, o);
+}
+
+std::string trials_text(const ExperimentResult& r, const std::string& name) {
+  write_trials_csv(r, bin(name + ".csv"));
+  std::string text = read(bin(name + ".csv"));
+  // Drop the header comments (they name the config file).
+  std::istringstream in(text);
+  std::string out;
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("#", 0) != 0) out += line + "\n";
+  return out;
+}
+
+}  // namespace
+
+TEST(Experiment, FixedSpeedRunsDoNotSeeTheDecisionParameters) {
+  // The fixed-speed model draws its operators without the decision model's population
+  // entries: with and without them in the file, the same trials.
+  const std::string full = read(calib("operators/population.yaml"));
+  const std::size_t cut = full.find("# ---- Decision model only");
+  ASSERT_NE(cut, std::string::npos);
+  const std::string stripped = bin("population-no-decision.yaml");
+  {
+    std::ofstream f(stripped);
+    f << full.substr(0, cut);
+  }
+  const ExperimentResult a = small_run("fixed_full", "operator: {model: fixed-speed}\n");
+  const ExperimentResult b =
+      small_run("fixed_stripped", "operator: {model: fixed-speed}\npopulation: " + stripped + "\n");
+  EXPECT_EQ(trials_text(a, "fixed_full"), trials_text(b, "fixed_stripped"));
+  // The decision model on the same trials (same plan and seeds) behaves differently.
+  const ExperimentResult d = small_run("decision_same", "operator: {model: decision}\n");
+  ASSERT_EQ(d.trials.size(), a.trials.size());
+  bool differs = false;
+  for (std::size_t i = 0; i < a.trials.size(); ++i) {
+    EXPECT_EQ(d.trials[i].seed, a.trials[i].seed);
+    EXPECT_EQ(d.trials[i].task, a.trials[i].task);
+    differs = differs || d.trials[i].time_s != a.trials[i].time_s;
+  }
+  EXPECT_TRUE(differs);
+}
+
+TEST(Experiment, DecisionModelIsDeterministicWhateverTheThreads) {
+  const ExperimentResult a = small_run("decision_1", "operator: {model: decision}\n", 1);
+  const ExperimentResult b = small_run("decision_2", "operator: {model: decision}\n", 2);
+  EXPECT_EQ(trials_text(a, "decision_1"), trials_text(b, "decision_2"));
+  for (const TrialRecord& t : a.trials) EXPECT_GT(t.operator_speed, 0.0);  // mean chosen speed
+}

@@ -322,7 +322,8 @@ class OperatorModel {
   bool sub_collided_ = false;
   bool sub_warned_ = false;  // a cue was noticed shortly before it started
   double last_t_ = 0.0;
-  double last_cue_t_ = -1e9;  // last time a cue was noticed
+  double last_frame_t_ = -1e9;  // last video frame whose clearance was judged
+  double last_cue_t_ = -1e9;    // last time a cue was noticed
   double r_cue_prev_ = 0.0;
   double speed_sum_ = 0.0;
   int speed_count_ = 0;
