@@ -1,6 +1,7 @@
 // The simulated operator on an ideal tip (the twist integrated exactly in the tip frame), with
 // and without a command delay: reaching, Fitts timing, move-and-wait, noise, haptic yield,
 // back-off and speed adaptation.
+#define SKINAID_DEFINE_ALLOC_COUNTER
 #include "skinaid/sim/operator.hpp"
 
 #include <gtest/gtest.h>
@@ -11,7 +12,10 @@
 #include <string>
 
 #include "skinaid/sim/delay.hpp"
+#include "skinaid/sim/geometry.hpp"
+#include "skinaid/sim/scene.hpp"
 #include "support/aid_fixtures.hpp"
+#include "support/alloc_counter.hpp"
 
 using namespace skinaid;
 using namespace skinaid::sim;
@@ -534,4 +538,47 @@ TEST(DecisionOperator, DecisionParametersAreValidatedAndDroppedForFixedSpeed) {
     EXPECT_EQ(std::find(names.begin(), names.end(), name), names.end()) << name;
   // Every shipped parameter names its source.
   for (const auto& [name, d] : pop.params) EXPECT_FALSE(d.source.empty()) << name;
+}
+
+TEST(DecisionOperator, CommandAllocatesNothingInTheFridgeScene) {
+  // The deciding operator in the fridge scene (clearances from the geometry, both cameras),
+  // through cues and a collision: command() never allocates.
+  const Scene scene = load_scene(std::string(SKINAID_SOURCE_DIR) + "/scenes/fridge/scene.yaml");
+  const SceneGeometry geometry(scene);
+  const SceneObject* target = scene.target(3);
+  ASSERT_NE(target, nullptr);
+  OperatorPerception perception;
+  perception.geometry = &geometry;
+  ASSERT_TRUE(scene.cameras.count("behind_user"));
+  perception.wMc_scene = scene.cameras.at("behind_user");
+  perception.has_scene_camera = true;
+  OperatorModel op = decision_operator(OperatorParams{});
+  op.set_perception(perception);
+  op.set_target_object(scene.find(target->id));
+  op.begin_condition(2, true);
+  op.start_trial(target->wMpregrasp, 9);
+  Percept p;
+  // Start 0.3 m back along the approach axis.
+  p.wMe = target->wMpregrasp;
+  p.wMe.translation() -= 0.3 * target->wMpregrasp.linear().col(0);
+  model::Vector6 tw;
+  Eigen::Vector3d stylus;
+  std::size_t allocations = 0;
+  int moves = 0;
+  {
+    skinaid::testing::AllocCounter counter;
+    for (int k = 0; k < 1500; ++k) {
+      const double t = k * kDt;
+      p.r_cue = (k / 100) % 2 == 1 ? 1.5 : 0.0;
+      p.r_max = p.r_cue;
+      if (k == 900) p.collisions = 1;
+      if (op.command(t, p, true, tw, stylus) != Status::kOk) break;
+      moves += tw.head<3>().norm() > 0.0 ? 1 : 0;
+      p.wMe.translation() += p.wMe.linear() * tw.head<3>() * kDt;  // an ideal tip
+    }
+    allocations = counter.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_GT(moves, 0);
+  EXPECT_GT(op.submovements(), 1);
 }
