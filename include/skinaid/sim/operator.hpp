@@ -83,7 +83,8 @@ class SceneGeometry;
 
 namespace skinaid::sim {
 
-//! One operator's parameters.
+//! One operator's parameters. The decision model does not use `speed` (except for the back-off),
+//! `caution`, `adapt_up`, `adapt_down`, `speed_min`, `speed_max`.
 struct OperatorParams {
   double speed = 0.12;       //!< preferred peak tip speed at the start [m/s]
   double rate = 0.8;         //!< preferred peak rotation rate [rad/s]
