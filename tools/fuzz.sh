@@ -22,7 +22,7 @@ targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   targets=(fuzz_link_frame fuzz_yaml_config fuzz_urdf fuzz_scene fuzz_skin_layout fuzz_weight_set
            fuzz_cloud fuzz_run_log fuzz_input_script fuzz_visp_camera fuzz_evdev fuzz_command_gate
-           fuzz_time_sync)
+           fuzz_time_sync fuzz_partial)
 fi
 
 if [ ! -f "$build_dir/CMakeCache.txt" ]; then

@@ -159,7 +159,8 @@ skinaid_fuzz_archive(skin skin/layout.cpp skin/layout_io.cpp skin/generate.cpp s
 skinaid_fuzz_archive(aid aid/params.cpp aid/weight_set.cpp aid/feedback.cpp aid/audio.cpp)
 skinaid_fuzz_archive(perception perception/camera.cpp perception/depth_image.cpp)
 skinaid_fuzz_archive(sim sim/scene.cpp sim/cloud_io.cpp sim/operator.cpp sim/geometry.cpp
-                     sim/delay.cpp sim/task.cpp sim/experiment_config.cpp)
+                     sim/delay.cpp sim/task.cpp sim/experiment_config.cpp
+                     sim/experiment_shard.cpp)
 skinaid_fuzz_archive(hw hw/input_device.cpp hw/evdev_input.cpp hw/hardware_skin.cpp
                      hw/serial_port.cpp hw/i2c.cpp hw/si1143.cpp hw/si1143_emulator.cpp
                      hw/si1143_feeder.cpp)
@@ -198,3 +199,8 @@ skinaid_fuzz_target(fuzz_yaml_config MODULE net
 # on every record (a violation traps); corpora written by hand (tests/fuzz/corpus/*/).
 skinaid_fuzz_target(fuzz_command_gate MODULE net ARCHIVES net sim core LIBS ${fuzz_base_libs})
 skinaid_fuzz_target(fuzz_time_sync MODULE net ARCHIVES net core LIBS ${fuzz_base_libs})
+
+# Partial results of sharded experiment runs (files that come back from cluster nodes):
+# merge_partials; seed corpus written by make_corpus.py.
+skinaid_fuzz_target(fuzz_partial MODULE sim ARCHIVES sim aid skin model core
+                    LIBS ${fuzz_urdf_libs} ${fuzz_pcl_libs} ${fuzz_base_libs})

@@ -9,6 +9,7 @@ dispatch on the first input byte get that byte prefixed.
 Frames follow include/skinaid/hw/link_protocol.hpp: 0x00, COBS(raw), 0x00 with raw =
 version, type, board id, flags, seq u16 LE, board time u32 LE [us], body, CRC-16/CCITT-FALSE
 big-endian. Run: /usr/bin/python3 tests/fuzz/make_corpus.py (deterministic; overwrites)."""
+import json
 import os
 import struct
 
@@ -289,4 +290,27 @@ write_corpus("evdev", {
     "dropped": b"\x00" + frame1 + ev(EV_SYN, SYN_DROPPED, 0) + frame2 + ev(EV_SYN, SYN_REPORT, 0),
     "truncated": b"\x00" + frame1 + frame2[:30],
     "empty": b"\x00",
+})
+
+# fuzz_partial: partial.json of a sharded experiment run (sim/experiment_shard.cpp).
+TRIAL = {"assist_pct": 0.0, "assisted_pct": 0.0, "collided": "", "collision_force_n": 0.0,
+         "collisions": 0, "completed": True, "condition": "none", "learning": False,
+         "log_file": "", "operator": 1, "operator_speed": 0.166, "order": 1, "penalty_s": 0.0,
+         "phase": "measure", "r_max_p90": 0.279, "repetition": 1, "score_s": 10.51,
+         "seed": 9561679538993678924, "session": 1, "submovements": 4, "task": 1,
+         "time_s": 10.51, "trial": 1, "w_max": [0.0] * 5, "w_mean": [0.0] * 5}
+PARTIAL = {"config": "calib/experiments/exp1.yaml", "experiment": "exp1",
+           "fingerprint": "3bef199bd3eaa954", "format": "skinaid experiment partial", "jobs": 1,
+           "links": ["link1", "link2", "link3", "link4", "link5"],
+           "overrides": {"log_operator": 0, "operators": 1, "population_scale": [], "seed": 7},
+           "shard": {"count": 1, "index": 1}, "trials": [TRIAL], "version": 1, "wall_s": 0.5}
+nan_trial = dict(TRIAL, r_max_p90="nan", time_s="inf")
+scaled = dict(PARTIAL, overrides=dict(PARTIAL["overrides"],
+                                      population_scale=[{"parameter": "speed", "factor": 0.5}]))
+write_corpus("partial", {
+    "one_shard.json": json.dumps(PARTIAL, indent=1).encode(),
+    "non_finite.json": json.dumps(dict(PARTIAL, trials=[nan_trial])).encode(),
+    "scaled.json": json.dumps(scaled).encode(),
+    "two_of_two.json": json.dumps(dict(PARTIAL, shard={"count": 2, "index": 2})).encode(),
+    "empty.json": b"{}",
 })

@@ -31,3 +31,38 @@ parameters:
                source: "paper 5.4: while the aid learned, participants 'moved the robot arm at a velocity that was slightly above what they could normally control'; 'slightly above' read as +25 % (ours)"}
   comfort:    {dist: constant, value: 0.5,
                source: "paper 4.3.5 / 5.3.5: participants ended the training once the aid was comfortable; read as a clean trial in which the aid slowed the arm for at least 0.5 s (ours)"}
+  # ---- Decision model only (operator: {model: decision}; a fixed-speed run draws without these,
+  # so its operators are the ones it drew before). docs/operator-model.md explains each; the
+  # numbers were set from the sources below before any run of the model and not changed after.
+  percept_lateral: {dist: lognormal, median: 0.003, sigma: 0.30, min: 0.001, max: 0.01,
+               source: "ours [nsf in operator-model-sources.md sec. 4]: lateral position error sd per metre of viewing distance, about 2 pixels of a 640-pixel, 60-degree camera view shown on the paper's 102 cm display at 2 m (4.3.4); spread 30 % between people"}
+  depth_ratio: {dist: constant, value: 10,
+               source: "operator-model-sources.md sec. 4: depth (along the camera's axis) error about 10 x lateral, an assumption scaled from McKee & Taylor's monocular thresholds (up to 18 x binocular for isolated rods, about 10 x with nearby texture)"}
+  choice_temp: {dist: constant, value: 0.1,
+               source: "ours [nsf, sources sec. 1: no 'typical efficiency %' published]: softmax temperature [s] small against sub-movement costs of about 1 s, i.e. near-optimal as 13 of 16 subjects in Dean, Wu & Maloney 2007"}
+  steer_tau:  {dist: lognormal, median: 0.3, sigma: 0.25, min: 0.15, max: 0.6,
+               source: "ours [nsf: numeric a, b for a stylus, sources sec. 2]: steering-law constant [s] of v = W / tau (Accot & Zhai 1997, local form), a few times a pen's because the arm is driven in velocity mode over a delayed link (Hoffmann & Drury: time linear in delay)"}
+  stylus_x:   {dist: constant, value: 0.08,
+               source: "Sensable PHANTOM Omni specification, workspace 160 W x 120 H x 70 D mm: half the width; stylus x drives tip x (paper 3.1); the axis mapping is our assumption"}
+  stylus_z:   {dist: constant, value: 0.06,
+               source: "Sensable PHANTOM Omni specification: half the 120 mm height; stylus z drives tip z (paper 3.1; the axis mapping is our assumption)"}
+  risk_prior: {dist: constant, value: 2.0,
+               source: "ours: Gamma(2, 2) prior on the ratio of observed to self-predicted near-misses and collisions (mean 1: the operator starts believing its own noise model), weak enough that a few events move it (Gamma-Poisson conjugate update, Gelman et al., Bayesian Data Analysis, 3rd ed., sec. 2.6)"}
+  risk_discount: {dist: constant, value: 0.9,
+               source: "ours [nsf]: exponential forgetting of the evidence per trial (Kulhavy & Zarrop 1993, 'On a general concept of forgetting'), an effective memory of about 10 trials, shorter than a session of 15"}
+  near_miss:  {dist: constant, value: 0.01,
+               source: "ours [nsf]: a pass closer than 1 cm counts as a near-miss, about the perceptual sd at hand-camera range (percept_lateral x depth_ratio x 0.3 m)"}
+  trust0:     {dist: constant, value: 0.5,
+               source: "ours [nsf, sources sec. 5: coefficients not published]: the midpoint of [0, 1] before any experience with the aid (Lee & Moray 1992 model trust as a state updated by performance and faults)"}
+  trust_up:   {dist: constant, value: 0.1,
+               source: "ours [gain sizes nsf]: trust step after a warned near-miss (Lee & See 2004); smaller than trust_down because failures shift trust more than successes (per-trial study of 75 people, PMC10374998)"}
+  trust_down: {dist: constant, value: 0.2,
+               source: "ours [gain sizes nsf]: trust step after a collision that came without a warning, twice trust_up (failures weigh more, PMC10374998)"}
+  aid_effect: {dist: constant, value: 0.5,
+               source: "ours [nsf]: share of collisions a fully trusted aid is believed to prevent, the uninformative midpoint; P_perceived = P (1 - T aid_effect) as in operator-model-sources.md sec. 5 (risk compensation, Wilde 1982)"}
+  trust_window: {dist: constant, value: 1.0,
+               source: "ours [nsf]: a cue noticed within 1 s before an event counts as its warning (about one sub-movement)"}
+  rt_haptic:  {dist: normal, mean: 0.14, sd: 0.02, min: 0.10, max: 0.20,
+               source: "simple reaction time to a kinesthetic cue 110-170 ms (operator-model-sources.md sec. 6, reaction-time survey); the force also acts on the hand at once (haptic yield)"}
+  rt_audio:   {dist: normal, mean: 0.15, sd: 0.02, min: 0.10, max: 0.20,
+               source: "simple reaction time to sound 140-160 ms (Kosinski's review, sources sec. 6); the operator reacts to whichever cue it notices first"}
