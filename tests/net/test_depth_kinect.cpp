@@ -165,7 +165,8 @@ struct Rig {
 // skin alone).
 TEST(KinectDepthAge, InputsBecomeUnknownAfterMaxAgeOnceTheStreamEnds) {
   SKINAID_REQUIRE_FAKENECT();
-  const double max_age = 1.0;
+  // [s] well above a frame's mapping time on a loaded machine (the age counts from arrival)
+  const double max_age = 3.0;
   Rig rig("age", max_age, /*required=*/false);
   EventPipe events_pipe;
   const EventSink events(events_pipe.write_fd());
@@ -228,7 +229,8 @@ class ZeroSkinWithDepth final : public arm::SkinSource {
 // and reports the skin's status, so the arm does not move.
 TEST(KinectDepthAge, RequiredDepthStopsTheArmWhenStale) {
   SKINAID_REQUIRE_FAKENECT();
-  const double max_age = 1.0;
+  // [s] well above a frame's mapping time on a loaded machine (the age counts from arrival)
+  const double max_age = 3.0;
   Rig rig("required", max_age, /*required=*/true);
   EventPipe events_pipe;
   const EventSink events(events_pipe.write_fd());

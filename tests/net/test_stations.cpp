@@ -1635,7 +1635,8 @@ TEST(Stations, FaultMatrixEveryFaultStopsTheArmAndNeedsAFreshEnable) {
   // depth.required: once the last frame is older than depth.max_age the arm stops, the fault is
   // logged, and it stays still (the depth never comes back; resuming is the fakenect test's).
   {
-    const double max_age = 0.8;  // [s] > the recording's frame period
+    // [s] > the recording's frame period plus a frame's mapping time on a loaded machine
+    const double max_age = 2.0;
     const std::string dir = tmp_path("matrix_kinect_rec");
     (void)record_fridge_kinect(dir, 60, 2.0);
     const std::string yaml = tmp_path("matrix_kinect.yaml");

@@ -45,11 +45,13 @@ grep -q '^| learned | 3 |' "$scratch/seeds/seeds.md" || { cat "$scratch/seeds/se
 [ "$(grep -c ',learned,' "$scratch/seeds/seeds.csv")" -eq 3 ] || fail "seeds.csv rows"
 [ -s "$scratch/seeds/plots/seeds.png" ] || fail "no seeds.png"
 
-# --scale changes the operators (a slower population takes longer), and a bad name is refused
-# with the population file named.
-"$skinaid" experiment --config "$scratch/small.yaml" --scale speed=0.5 --out "$scratch/slow" \
+# --scale changes the operators: with the fixed-speed model (whose preferred speed caps every
+# movement) a slower population takes longer. A bad name is refused with the population file
+# named.
+{ cat "$scratch/small.yaml"; echo "operator: {model: fixed-speed}"; } >"$scratch/fixed.yaml"
+"$skinaid" experiment --config "$scratch/fixed.yaml" --scale speed=0.5 --out "$scratch/slow" \
   --no-plots --quiet >/dev/null
-"$skinaid" experiment --config "$scratch/small.yaml" --out "$scratch/base" --no-plots --quiet >/dev/null
+"$skinaid" experiment --config "$scratch/fixed.yaml" --out "$scratch/base" --no-plots --quiet >/dev/null
 "$py" - "$scratch/base/summary.json" "$scratch/slow/summary.json" <<'PY' || fail "speed x 0.5 is not slower"
 import json, sys
 b, s = (json.load(open(p))["results"]["none"]["overall"]["median_s"] for p in sys.argv[1:])
