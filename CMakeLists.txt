@@ -15,6 +15,10 @@ option(BUILD_SHARED_LIBS "Build the skinaid module libraries as shared libraries
 option(SKINAID_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SKINAID_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(SKINAID_BUILD_FUZZ "Build the libFuzzer targets (needs clang++ and libclang-rt-dev)" ON)
+# Set by tools/test.sh in its sanitizer trees: the tests then leave malloc to the sanitizer
+# (no malloc-counting replacement; the C-allocation proofs are skipped, operator new is still
+# counted).
+option(SKINAID_SANITIZED "The build is instrumented by a sanitizer (ASan, UBSan or TSan)" OFF)
 option(SKINAID_BUILD_TOOLS "Build the skinaid command-line program" ON)
 
 include(GNUInstallDirs)

@@ -3,6 +3,9 @@ include(GoogleTest)
 
 # Data paths are passed from CMake, never guessed at run time.
 set(SKINAID_SOURCE_DIR ${PROJECT_SOURCE_DIR})
+if(SKINAID_SANITIZED)
+  add_compile_definitions(SKINAID_SANITIZED=1)  # every test target below (tests/support/)
+endif()
 
 # skinaid_test(<name> SOURCES ... LIBS ... [LABELS ...])
 function(skinaid_test name)

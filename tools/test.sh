@@ -39,11 +39,13 @@ sanitizer_build() {
   shift 2
   local jobs=${SANITIZER_JOBS:-2}
   mkdir -p "$dir/logs"
-  if [ ! -f "$dir/CMakeCache.txt" ]; then
+  # Configured on every run (cheap when nothing changed), so a tree made by an older script
+  # gets the current options too.
+  if true; then
     local args=(-S "$root" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
       "-DCMAKE_CXX_FLAGS=$flags" "-DCMAKE_C_FLAGS=$flags"
       "-DCMAKE_EXE_LINKER_FLAGS=$flags" "-DCMAKE_SHARED_LINKER_FLAGS=$flags"
-      -DSKINAID_BUILD_BENCHMARKS=OFF -DSKINAID_BUILD_FUZZ=OFF)
+      -DSKINAID_BUILD_BENCHMARKS=OFF -DSKINAID_BUILD_FUZZ=OFF -DSKINAID_SANITIZED=ON)
     command -v ccache >/dev/null && args+=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
     if ! cmake "${args[@]}" >"$dir/logs/configure.log" 2>&1; then
       tail -n 40 "$dir/logs/configure.log" >&2
@@ -76,10 +78,9 @@ if [ "$mode" = asan ]; then
   sanitizer_build "$dir" "-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
   # Not under ASan (docs/sanitizers.md): hardware (needs devices), fuzz (its own clang
   # ASan+UBSan build already), bench (timings), install (the consumer links the installed
-  # ASan libraries without the ASan runtime). By name: the tests that replace malloc with
-  # glibc's __libc_malloc to count C allocations (test_net_stations, test_net_operator_loop,
-  # test_net_sensor_encoding, test_openni2): ASan's allocator cannot be bypassed in one process.
-  excluded='^(test_net_stations|test_net_operator_loop|test_net_sensor_encoding|test_openni2)/'
+  # ASan libraries without the ASan runtime). The malloc-counting tests run: SKINAID_SANITIZED
+  # leaves malloc to ASan and skips only their C-allocation proofs.
+  excluded='^$'  # none: with SKINAID_SANITIZED the tests leave malloc to ASan
   log=$dir/logs/ctest.log
   ctest --test-dir "$dir" --output-on-failure -LE 'hardware|fuzz|bench|install' -E "$excluded" \
     -j "${SANITIZER_JOBS:-2}" --timeout 900 "$@" 2>&1 | tee "$log"

@@ -54,6 +54,9 @@ extern char** environ;
 // implementation and, on the thread that counts, count each call by its caller: inside Cyclone
 // DDS's library (libddsc: its write / take paths allocate serialisation buffers) or anywhere
 // else (the station's own code, Eigen, ViSP, libstdc++; operator new calls malloc too).
+// Not under a sanitizer, which must own malloc (SKINAID_SANITIZED: the C-allocation proof below
+// is skipped there).
+#ifndef SKINAID_SANITIZED
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
@@ -117,6 +120,15 @@ int posix_memalign(void** out, std::size_t a, std::size_t n) {
   return 0;
 }
 }
+#else
+namespace {
+thread_local bool t_count_c = false;
+thread_local std::size_t t_c_allocs = 0, t_dds_allocs = 0;
+int find_ddsc(dl_phdr_info*, std::size_t, void*) {
+  return 1;
+}
+}  // namespace
+#endif
 
 namespace skinaid::net {
 namespace {
@@ -1039,6 +1051,9 @@ struct AllocProbe {
 };
 
 TEST(Stations, RobotControlLoopAllocatesNothingAfterWarmUp) {
+#ifdef SKINAID_SANITIZED
+  GTEST_SKIP() << "the malloc counter cannot replace a sanitizer's allocator (SKINAID_SANITIZED)";
+#endif
   const int domain = 194;
   const std::string calib = SKINAID_CALIB_DIR;
   RobotStationParams p = load_robot_station_params(calib + "/stations/robot-sim.yaml");

@@ -91,7 +91,9 @@ void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
 #pragma GCC diagnostic pop
 #endif
 
-#ifdef SKINAID_DEFINE_MALLOC_COUNTER
+// Under a sanitizer the malloc family is the sanitizer's own (replacing it with glibc's would
+// hand memory between two allocators): only operator new is counted there.
+#if defined(SKINAID_DEFINE_MALLOC_COUNTER) && !defined(SKINAID_SANITIZED)
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
