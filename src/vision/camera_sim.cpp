@@ -269,6 +269,27 @@ vpCameraParameters load_visp_camera(const std::string& path, const std::string& 
                                     vpCameraParameters::vpCameraParametersProjType model) {
   if (!std::filesystem::exists(path))
     throw ConfigError(SourceLoc{path, 0, 0}, "camera file not found: " + path);
+  // Only the perspective models are read. ViSP 3.5's parser dereferences a null vector on some
+  // ProjWithKannalaBrandtDistortion entries (found by fuzz_visp_camera), so any other <type> is
+  // refused here, with its line, before ViSP sees the file.
+  {
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    for (int n = 1; std::getline(in, line); ++n) {
+      for (std::size_t a = line.find("<type>"); a != std::string::npos;
+           a = line.find("<type>", a + 1)) {
+        const std::size_t b = line.find("</type>", a);
+        std::string v = line.substr(a + 6, b == std::string::npos ? std::string::npos : b - a - 6);
+        v.erase(0, v.find_first_not_of(" \t\r"));
+        v.erase(v.find_last_not_of(" \t\r") + 1);
+        if (v != "perspectiveProjWithoutDistortion" && v != "perspectiveProjWithDistortion")
+          throw ConfigError(SourceLoc{path, n, 0},
+                            "camera model type '" + v.substr(0, 60) +
+                                "': expected perspectiveProjWithoutDistortion or "
+                                "perspectiveProjWithDistortion");
+      }
+    }
+  }
   vpXmlParserCamera parser;
   vpCameraParameters cam;
   int parsed = vpXmlParserCamera::SEQUENCE_ERROR;

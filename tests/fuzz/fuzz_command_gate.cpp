@@ -75,7 +75,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (gate.count(GateReason::kExpired) != expired) released = false;
     double v[6] = {0, 0, 0, 0, 0, 0};
     if (x != nullptr) {
-      require(x->enable && x->session == gate.session() && now - x->send_time < x->ttl);
+      // The gate tests now < send_time + ttl; the same in this form can differ by a rounding
+      // of the subtraction (found by the 10-minute run: age == ttl to the last bit), hence 1 ns.
+      require(x->enable && x->session == gate.session() && now - x->send_time < x->ttl + 1e-9);
       double lin = 0.0, ang = 0.0;
       for (int i = 0; i < 6; ++i) {
         const double vi = x->velocity[static_cast<std::size_t>(i)];

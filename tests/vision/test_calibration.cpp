@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <random>
 
 #include "skinaid/sim/depth_render.hpp"
@@ -373,4 +374,29 @@ TEST(Calibration, IntrinsicsFromChessboardViewsRecoverTheCamera) {
   EXPECT_TRUE(none.pixels.empty());
   // Bad textures are refused.
   EXPECT_THROW(chessboard_texture(1, 5), ConfigError);
+}
+
+// Found by fuzz_visp_camera (10-minute run): a <type>ProjWithKannalaBrandtDistortion</type>
+// entry made ViSP 3.5's vpXmlParserCamera dereference a null vector (SEGV). Camera files with a
+// model type other than the two perspective ones are refused, with the line, before ViSP.
+TEST(Calibration, NonPerspectiveCameraTypesAreRefusedBeforeViSP) {
+  const std::string path = ::testing::TempDir() + "skinaid_kannala.xml";
+  {
+    std::ofstream f(path);
+    f << "<?xml version=\"1.0\"?>\n<root>\n  <camera>\n    <name>hand_rgb</name>\n"
+         "    <image_width>640</image_width>\n    <image_height>480</image_height>\n"
+         "    <model>\n      <type>ProjWithKannalaBrandtDistortion</type>\n"
+         "      <px>600</px> <py>600</py> <u0>319.5</u0> <v0>239.5</v0>\n"
+         "    </model>\n  </camera>\n</root>\n";
+  }
+  try {
+    load_visp_camera(path, "hand_rgb", 640, 480, vpCameraParameters::perspectiveProjWithDistortion);
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("skinaid_kannala.xml:8"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'ProjWithKannalaBrandtDistortion'"), std::string::npos)
+        << e.what();
+  }
+  // The shipped perspective files still load.
+  EXPECT_GT(load_visp_camera(calib("cameras/hand-rgb.xml"), "hand_rgb", 640, 480).get_px(), 0.0);
 }
