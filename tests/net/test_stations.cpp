@@ -124,6 +124,7 @@ int posix_memalign(void** out, std::size_t a, std::size_t n) {
 namespace {
 thread_local bool t_count_c = false;
 thread_local std::size_t t_c_allocs = 0, t_dds_allocs = 0;
+std::uintptr_t g_dds_lo = 0, g_dds_hi = 0;
 int find_ddsc(dl_phdr_info*, std::size_t, void*) {
   return 1;
 }
