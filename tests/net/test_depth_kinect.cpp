@@ -80,6 +80,22 @@ class EventPipe {
       }
     }
   }
+  // Waits up to `timeout` [s] for more output and keeps it, without passing over any line
+  // (a later wait_for still finds what arrived here).
+  void pump(double timeout) {
+    pollfd p{fds_[0], POLLIN, 0};
+    if (poll(&p, 1, static_cast<int>(std::ceil(timeout * 1000))) <= 0) return;
+    char buf[4096];
+    const ssize_t n = read(fds_[0], buf, sizeof buf);
+    for (ssize_t i = 0; i < n; ++i) {
+      if (buf[i] == '\n') {
+        lines_.push_back(partial_);
+        partial_.clear();
+      } else {
+        partial_ += buf[i];
+      }
+    }
+  }
   std::string all() const {
     std::string s;
     for (const auto& l : lines_) s += l + "\n";
@@ -194,7 +210,7 @@ TEST(KinectDepthAge, InputsBecomeUnknownAfterMaxAgeOnceTheStreamEnds) {
     st = depth->overlay(prox);
     seen = rig.seen(prox);
     if (seen == 0) break;
-    (void)events_pipe.wait_for("never printed", 0.01);
+    events_pipe.pump(0.01);
   }
   EXPECT_EQ(st, Status::kOk);
   EXPECT_EQ(seen, 0);
@@ -274,7 +290,7 @@ TEST(KinectDepthAge, RequiredDepthStopsTheArmWhenStale) {
   Status st = Status::kOk;
   while (since(t0) < max_age + 10 && st == Status::kOk) {  // bounded poll of the control check
     st = depth->overlay(prox);
-    if (st == Status::kOk) (void)events_pipe.wait_for("never printed", 0.01);
+    if (st == Status::kOk) events_pipe.pump(0.01);
   }
   EXPECT_EQ(st, Status::kStale);
   EXPECT_EQ(rig.seen(prox), 0);

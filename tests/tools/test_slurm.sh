@@ -20,26 +20,8 @@ trap '"$root/tools/slurm/cluster.sh" stop "$cluster"' EXIT
 export SLURM_CONF=$cluster/slurm.conf SKINAID=$skinaid
 
 # A small experiment (3 operators, two conditions, one session each).
-cal=$root/calib
-cat >"$scratch/small.yaml" <<YAML
-name: slurm-small
-seed: 11
-scene: $root/scenes/fridge/scene.yaml
-robot: $cal/robots/asibot5.yaml
-layout: $cal/skins/asibot5-exp1.yaml
-aid: $cal/aid/paper-exp1.yaml
-sensors: $cal/sensors
-population: $cal/operators/population.yaml
-operators: 3
-conditions: [none, learned]
-tasks: [1, 3]
-familiarization: {sessions: 0, repetitions: 0}
-training: {sessions: 1, repetitions: 1}
-measured: {sessions: 1, repetitions: 1}
-delay: {mean: 0.3, sd: 0.03}
-trial: {timeout: 60, control_rate: 100, sensor_rate: 50, rest_q: [0, -0.84, 2.5, -0.09, 0]}
-logs: {operator: 2}
-YAML
+. "$root/tests/tools/small_experiment.sh"
+small_experiment "$scratch/small.yaml" slurm-small 11 3 2
 
 "$skinaid" experiment --config "$scratch/small.yaml" --out "$scratch/whole" --no-plots --quiet \
   >"$scratch/whole.out"

@@ -10,26 +10,8 @@ scratch=${3:?usage}
 fail() { echo "FAIL: $*" >&2; exit 1; }
 rm -rf "$scratch"
 mkdir -p "$scratch"
-cal=$root/calib
-cat >"$scratch/small.yaml" <<YAML
-name: sweeps-small
-seed: 5
-scene: $root/scenes/fridge/scene.yaml
-robot: $cal/robots/asibot5.yaml
-layout: $cal/skins/asibot5-exp1.yaml
-aid: $cal/aid/paper-exp1.yaml
-sensors: $cal/sensors
-population: $cal/operators/population.yaml
-operators: 2
-conditions: [none, learned]
-tasks: [1, 3]
-familiarization: {sessions: 0, repetitions: 0}
-training: {sessions: 1, repetitions: 1}
-measured: {sessions: 1, repetitions: 1}
-delay: {mean: 0.3, sd: 0.03}
-trial: {timeout: 60, control_rate: 100, sensor_rate: 50, rest_q: [0, -0.84, 2.5, -0.09, 0]}
-logs: {operator: 0}
-YAML
+. "$root/tests/tools/small_experiment.sh"
+small_experiment "$scratch/small.yaml" sweeps-small 5 2 0
 py=/usr/bin/python3
 
 # Seeds: one run per seed, each equal to a single run with that seed; the table has a row per
