@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <deque>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -404,6 +405,9 @@ struct EventLog {
   int fd = -1;
   std::mutex m;
   std::vector<double> rest_times, stop_times;  // [s since t0], pruned to the last minute
+  // The robot's other event lines (not the per-command exec lines) of the last minute, with
+  // the time they were read: what an unconfirmed fault's report shows.
+  std::deque<std::pair<double, std::string>> recent;
   LatencyHistogram window, total;
   Steady::time_point t0 = Steady::now();
   std::atomic<bool> quit{false};
@@ -436,6 +440,11 @@ struct EventLog {
             prune(stop_times);
             stop_times.push_back(t);
           }
+          if (line.rfind("robot: exec", 0) != 0) {
+            while (!recent.empty() && recent.front().first < t - 60.0) recent.pop_front();
+            if (recent.size() >= 2000) recent.pop_front();  // bounded: the newest are kept
+            recent.emplace_back(t, line);
+          }
           const auto l = line.find(" latency=");
           if (line.rfind("robot: exec", 0) == 0 && l != std::string::npos) {
             const double x = std::atof(line.c_str() + l + 9);
@@ -455,6 +464,14 @@ struct EventLog {
     for (double t : v)
       if (t >= a && t <= b) return true;
     return false;
+  }
+  // The robot's event lines read between a and b [s since t0], one per line, indented.
+  std::string lines_in(double a, double b) {
+    std::lock_guard<std::mutex> lk(m);
+    std::string out;
+    for (const auto& [t, line] : recent)
+      if (t >= a && t <= b) out += "    " + std::to_string(t) + " " + line + "\n";
+    return out;
   }
   double first_in(const std::vector<double>& v, double a, double b) {
     std::lock_guard<std::mutex> lk(m);
@@ -652,11 +669,15 @@ SoakSummary run_soak(const SoakParams& sp, std::FILE* out) {
         const double r = events.first_in(events.rest_times, f.t, check_at);
         f.handled = r >= 0.0;
         f.to_rest = r >= 0.0 ? r - f.t : -1.0;
-        if (!f.handled) f.note = "no rest within " + std::to_string(check_at - f.t) + " s";
+        if (!f.handled)
+          f.note = "no rest within " + std::to_string(check_at - f.t) + " s; robot events:\n" +
+                   events.lines_in(f.t - 1.0, check_at);
       } else {
         const bool stopped = events.any_in(events.stop_times, f.t, check_at);
         f.handled = !stopped && probe.moving.load();
-        if (!f.handled) f.note = stopped ? "the attack stopped the arm" : "the arm stopped";
+        if (!f.handled)
+          f.note = std::string(stopped ? "the attack stopped the arm" : "the arm stopped") +
+                   "; robot events:\n" + events.lines_in(f.t - 1.0, check_at);
       }
       active = -1;
     }
