@@ -288,9 +288,11 @@ TEST(KinectDepthAge, RequiredDepthStopsTheArmWhenStale) {
       << events_pipe.all();
   const auto t0 = Steady::now();
   Status st = Status::kOk;
-  while (since(t0) < max_age + 10 && st == Status::kOk) {  // bounded poll of the control check
+  // Bounded poll of the control check. A read that meets the depth thread writing the inputs
+  // fails closed with kNotReady (its retries ran out); the poll goes on until the age says kStale.
+  while (since(t0) < max_age + 10 && st != Status::kStale) {
     st = depth->overlay(prox);
-    if (st == Status::kOk) events_pipe.pump(0.01);
+    if (st != Status::kStale) events_pipe.pump(0.01);
   }
   EXPECT_EQ(st, Status::kStale);
   EXPECT_EQ(rig.seen(prox), 0);
