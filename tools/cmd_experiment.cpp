@@ -210,6 +210,22 @@ void run_one(const RunArgs& a, const sim::ExperimentConfig& c, const std::string
   sweep << "}}\n";
 }
 
+// One run of a sweep: no progress lines, and its table goes to its summary.md, not the terminal.
+void run_quietly(const RunArgs& a, const sim::ExperimentConfig& c, const std::string& out,
+                 const sim::Shard& shard) {
+  RunArgs quiet = a;
+  quiet.quiet = true;
+  std::ostringstream sink;
+  std::streambuf* old = std::cout.rdbuf(sink.rdbuf());
+  try {
+    run_one(quiet, c, out, shard, false);
+  } catch (...) {
+    std::cout.rdbuf(old);
+    throw;
+  }
+  std::cout.rdbuf(old);
+}
+
 // "1-10", "1,4,7", "3" or a mix ("1-3,8"): the seeds, in order, without repeats.
 std::vector<std::uint64_t> parse_seeds(const std::string& text) {
   std::vector<std::uint64_t> out;
@@ -287,8 +303,8 @@ void add_sensitivity_command(CLI::App& experiment) {
       for (const auto& [name, d] : sim::load_population(base.population).params)
         if (d.center != 0.0) params.push_back(name);
     }
-    const std::string out = a->run.out.empty() ? default_out(a->run, base) + "-sensitivity"
-                                               : a->run.out;
+    const std::string out =
+        a->run.out.empty() ? default_out(a->run, base) + "-sensitivity" : a->run.out;
     std::vector<std::pair<std::string, double>> runs{{"", 1.0}};
     for (const std::string& p : params)
       for (int k = 0; k < a->steps; ++k) {
@@ -308,17 +324,7 @@ void add_sensitivity_command(CLI::App& experiment) {
       std::fprintf(stderr, "sensitivity: run %zu/%zu (%s), %.0f s elapsed\n", i + 1, runs.size(),
                    runs[i].first.empty() ? "baseline" : dir.substr(out.size() + 1).c_str(),
                    clock.now());
-      RunArgs quiet = a->run;
-      quiet.quiet = true;
-      std::ostringstream sink;  // each run's table goes to its summary.md, not the terminal
-      std::streambuf* old = std::cout.rdbuf(sink.rdbuf());
-      try {
-        run_one(quiet, c, dir, sim::Shard{}, false);
-      } catch (...) {
-        std::cout.rdbuf(old);
-        throw;
-      }
-      std::cout.rdbuf(old);
+      run_quietly(a->run, c, dir, sim::Shard{});
     }
     aggregate("sensitivity", out, !a->run.no_plots);
   });
@@ -361,17 +367,7 @@ void add_experiment_command(CLI::App& app) {
       c.seed = seeds[i];
       std::fprintf(stderr, "seeds: run %zu/%zu (seed %llu), %.0f s elapsed\n", i + 1, seeds.size(),
                    static_cast<unsigned long long>(seeds[i]), clock.now());
-      RunArgs quiet = *a;
-      quiet.quiet = true;
-      std::ostringstream sink;  // each run's table goes to its summary.md
-      std::streambuf* old = std::cout.rdbuf(sink.rdbuf());
-      try {
-        run_one(quiet, c, out + "/seed-" + std::to_string(seeds[i]), shard, false);
-      } catch (...) {
-        std::cout.rdbuf(old);
-        throw;
-      }
-      std::cout.rdbuf(old);
+      run_quietly(*a, c, out + "/seed-" + std::to_string(seeds[i]), shard);
     }
     aggregate("seeds", out, !a->no_plots);
   });

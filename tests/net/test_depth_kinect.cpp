@@ -65,19 +65,7 @@ class EventPipe {
         if (lines_[next_].find(needle) != std::string::npos) return lines_[next_++];
       const double left = timeout - since(t0);
       if (left <= 0) return "";
-      pollfd p{fds_[0], POLLIN, 0};
-      if (poll(&p, 1, static_cast<int>(std::ceil(left * 1000))) <= 0) continue;
-      char buf[4096];
-      const ssize_t n = read(fds_[0], buf, sizeof buf);
-      if (n <= 0) continue;
-      for (ssize_t i = 0; i < n; ++i) {
-        if (buf[i] == '\n') {
-          lines_.push_back(partial_);
-          partial_.clear();
-        } else {
-          partial_ += buf[i];
-        }
-      }
+      pump(left);
     }
   }
   // Waits up to `timeout` [s] for more output and keeps it, without passing over any line
