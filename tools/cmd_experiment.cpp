@@ -89,7 +89,7 @@ void add_merge_command(CLI::App& experiment) {
 
 // Options shared by `experiment` and `experiment sensitivity`.
 struct RunArgs {
-  std::string config, out, shard, seeds;
+  std::string config, out, shard, seeds, conditions;
   std::vector<std::string> scale;
   int jobs = 0, operators = 0;
   long seed = -1;
@@ -105,6 +105,9 @@ void add_run_options(CLI::App* cmd, RunArgs& a) {
   cmd->add_option("--jobs", a.jobs, "worker threads (default: all cores)");
   cmd->add_option("--operators", a.operators, "override the number of operators (quick runs)");
   cmd->add_option("--seed", a.seed, "override the configuration's seed");
+  cmd->add_option("--conditions", a.conditions,
+                  "override the configuration's conditions (comma-separated, e.g. none,learned; "
+                  "the reference condition must be among them)");
   cmd->add_option("--scale", a.scale,
                   "NAME=F: scale population parameter NAME by F > 0 (centre and bounds; "
                   "repeatable)");
@@ -121,6 +124,29 @@ sim::ExperimentConfig config_from(const RunArgs& a) {
     if (c.log_operator > c.operators) c.log_operator = 1;
   }
   if (a.seed >= 0) c.seed = static_cast<std::uint64_t>(a.seed);
+  if (!a.conditions.empty()) {
+    std::vector<sim::Condition> list;
+    std::stringstream ss(a.conditions);
+    std::string name;
+    while (std::getline(ss, name, ',')) {
+      sim::Condition k;
+      if (!sim::parse_condition(name, k))
+        throw CLI::ValidationError("--conditions",
+                                   "expected names of none, learned, distance, pretrained, fused "
+                                   "or servo, got '" +
+                                       name + "' in '" + a.conditions + "'");
+      if (std::find(list.begin(), list.end(), k) != list.end())
+        throw CLI::ValidationError("--conditions",
+                                   "'" + name + "' twice in '" + a.conditions + "'");
+      list.push_back(k);
+    }
+    if (std::find(list.begin(), list.end(), c.reference) == list.end())
+      throw CLI::ValidationError(
+          "--conditions", std::string("the reference condition '") + sim::to_string(c.reference) +
+                              "' of " + a.config + " is not in '" + a.conditions + "'");
+    c.conditions = list;
+    c.conditions_line = 0;  // from the command line, not the file
+  }
   for (const std::string& s : a.scale) {
     const std::size_t eq = s.find('=');
     char* end = nullptr;

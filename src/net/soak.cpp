@@ -481,6 +481,9 @@ struct EventLog {
   }
 };
 
+// Sequence numbers a forged command is ahead of the last operator command the attacker saw.
+constexpr std::uint64_t kForgedSequenceLead = 50;
+
 // The attacker: a participant on the robot's domain that sniffs the operator's commands and
 // feedback and writes forged commands and clock-sync replies.
 struct Attacker {
@@ -622,8 +625,14 @@ SoakSummary run_soak(const SoakParams& sp, std::FILE* out) {
         f.t = t;
         f.kind = names[active];
         f.stops = active <= kRestart;
+        // The forged command must be ahead of the operator's own: the attacker sees the
+        // operator's commands up to one soak step (20 ms) plus a DDS hop late, and a forged
+        // sequence number the robot already took is dropped as a duplicate (correctly, with
+        // no stop), which would leave a stamp attack unconfirmed. 50 samples is 1 s at the
+        // operator's 50 Hz, within max_sequence_jump; a rejected sample never advances the
+        // robot's window, so the lead costs the operator nothing.
         CommandMsg c = attacker.recent(0);
-        c.sequence_number += 1;
+        c.sequence_number += kForgedSequenceLead;
         switch (active) {
           case kStall:
             robot.inject_fault(InjectedFault::kLoopStall, 0.3);

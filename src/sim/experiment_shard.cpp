@@ -16,7 +16,7 @@ namespace skinaid::sim {
 
 namespace {
 
-constexpr int kPartialVersion = 1;
+constexpr int kPartialVersion = 2;  // 2: overrides.conditions
 
 std::uint64_t fnv1a(std::uint64_t h, const std::string& bytes) noexcept {
   for (unsigned char ch : bytes) {
@@ -198,6 +198,8 @@ std::uint64_t experiment_fingerprint(const ExperimentConfig& c) {
     h = fnv1a(h, read_bytes(f, c.file));
   }
   h = fnv1a(h, "seed=" + std::to_string(c.seed) + " operators=" + std::to_string(c.operators));
+  h = fnv1a(h, " conditions");
+  for (Condition k : c.conditions) h = fnv1a(h, std::string(" ") + to_string(k));
   for (const auto& [name, factor] : c.population_scale) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.17g", factor);
@@ -216,7 +218,10 @@ void write_partial(const ExperimentResult& r, const Shard& shard, const std::str
   nlohmann::json scale = nlohmann::json::array();
   for (const auto& [name, factor] : r.config.population_scale)
     scale.push_back({{"parameter", name}, {"factor", factor}});
+  nlohmann::json conditions = nlohmann::json::array();
+  for (Condition k : r.config.conditions) conditions.push_back(to_string(k));
   j["overrides"] = {{"seed", r.config.seed},
+                    {"conditions", conditions},
                     {"operators", r.config.operators},
                     {"log_operator", r.config.log_operator},
                     {"population_scale", scale}};
@@ -251,6 +256,7 @@ ExperimentResult merge_partials(const std::vector<std::string>& dirs) {
   int count = 0;
   long long seed = 0, operators = 0, log_operator = 0;
   std::vector<std::pair<std::string, double>> scale;
+  std::vector<Condition> conditions;
   out.wall_s = 0.0;
   out.jobs = 0;
   for (const std::string& dir : dirs) {
@@ -280,6 +286,14 @@ ExperimentResult merge_partials(const std::vector<std::string>& dirs) {
       seed = static_cast<long long>(r.unsigned64(ov, "seed", "overrides"));
       operators = r.integer(ov, "operators", "overrides");
       log_operator = r.integer(ov, "log_operator", "overrides");
+      const nlohmann::json& cl = r.member(ov, "conditions", "overrides");
+      if (!cl.is_array() || cl.empty()) r.fail("overrides.conditions", "expected a list");
+      for (const auto& e : cl) {
+        Condition k;
+        if (!e.is_string() || !parse_condition(e.get<std::string>(), k))
+          r.fail("overrides.conditions", "expected condition names");
+        conditions.push_back(k);
+      }
       const nlohmann::json& sc = r.member(ov, "population_scale", "overrides");
       if (!sc.is_array()) r.fail("overrides.population_scale", "expected a list");
       for (const auto& e : sc)
@@ -326,6 +340,10 @@ ExperimentResult merge_partials(const std::vector<std::string>& dirs) {
   out.config.operators = static_cast<int>(operators);
   out.config.log_operator = static_cast<int>(log_operator);
   out.config.population_scale = scale;
+  if (out.config.conditions != conditions) {
+    out.config.conditions = conditions;
+    out.config.conditions_line = 0;
+  }
   if (hex(experiment_fingerprint(out.config)) != fingerprint)
     throw ConfigError(SourceLoc{config_file, 0, 0},
                       "merge: the experiment's input files changed since the shards ran "

@@ -302,8 +302,9 @@ TRIAL = {"assist_pct": 0.0, "assisted_pct": 0.0, "collided": "", "collision_forc
 PARTIAL = {"config": "calib/experiments/exp1.yaml", "experiment": "exp1",
            "fingerprint": "3bef199bd3eaa954", "format": "skinaid experiment partial", "jobs": 1,
            "links": ["link1", "link2", "link3", "link4", "link5"],
-           "overrides": {"log_operator": 0, "operators": 1, "population_scale": [], "seed": 7},
-           "shard": {"count": 1, "index": 1}, "trials": [TRIAL], "version": 1, "wall_s": 0.5}
+           "overrides": {"conditions": ["none"], "log_operator": 0, "operators": 1,
+                         "population_scale": [], "seed": 7},
+           "shard": {"count": 1, "index": 1}, "trials": [TRIAL], "version": 2, "wall_s": 0.5}
 nan_trial = dict(TRIAL, r_max_p90="nan", time_s="inf")
 scaled = dict(PARTIAL, overrides=dict(PARTIAL["overrides"],
                                       population_scale=[{"parameter": "speed", "factor": 0.5}]))

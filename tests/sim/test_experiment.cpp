@@ -553,6 +553,32 @@ TEST(Experiment, ShardsMergeIntoTheTrialsOfOneRun) {
   }
 }
 
+TEST(Experiment, ShardsOfARunWithFewerConditionsMergeWithThoseConditions) {
+  const std::string path = write_config(
+      "shards_cond",
+      "operators: 2\nconditions: [none, learned]\ntasks: [1]\n"
+      "familiarization: {sessions: 0, repetitions: 0}\n"
+      "training: {sessions: 0, repetitions: 0}\nmeasured: {sessions: 1, repetitions: 1}\n");
+  ExperimentConfig c = load_experiment_config(path);
+  c.conditions = {Condition::kNone};  // as `--conditions none` sets it
+  run_shard(c, 1, 2, bin("shards_cond-1"));
+  run_shard(c, 2, 2, bin("shards_cond-2"));
+  const ExperimentResult m = merge_partials({bin("shards_cond-1"), bin("shards_cond-2")});
+  ASSERT_EQ(m.config.conditions.size(), 1u);
+  EXPECT_EQ(m.config.conditions[0], Condition::kNone);
+  ASSERT_FALSE(m.trials.empty());
+  for (const TrialRecord& t : m.trials) EXPECT_EQ(t.condition, Condition::kNone);
+  // A shard of the full run does not merge with one of the reduced run.
+  c.conditions = {Condition::kNone, Condition::kLearned};
+  run_shard(c, 2, 2, bin("shards_cond-full-2"));
+  try {
+    (void)merge_partials({bin("shards_cond-1"), bin("shards_cond-full-2")});
+    ADD_FAILURE() << "merged shards of runs with different conditions";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("fingerprint"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Experiment, MergeRefusesIncompleteForeignAndDamagedShards) {
   const std::string path = write_config(
       "shards_bad",

@@ -53,6 +53,21 @@ for bad in 3-1 a 1,,2 -4; do
     --no-plots --quiet >/dev/null 2>&1; then fail "--seeds $bad accepted"; fi
 done
 
+# --conditions: only the conditions named run; the reference must be among them, and unknown or
+# repeated names are refused.
+"$skinaid" experiment --config "$scratch/small.yaml" --conditions none --out "$scratch/none_only" \
+  --no-plots --quiet >/dev/null
+grep -q ',learned,' "$scratch/none_only/trials.csv" && fail "--conditions none ran learned trials"
+grep -q ',none,' "$scratch/none_only/trials.csv" || fail "--conditions none ran no none trials"
+for bad in learned none,bogus none,none ,none; do
+  if "$skinaid" experiment --config "$scratch/small.yaml" --conditions "$bad" --out "$scratch/x" \
+    --no-plots --quiet >"$scratch/bad_cond.out" 2>&1; then fail "--conditions '$bad' accepted"; fi
+done
+"$skinaid" experiment --config "$scratch/small.yaml" --conditions learned --out "$scratch/x" \
+  --no-plots --quiet >"$scratch/bad_cond.out" 2>&1 || true
+grep -q "reference condition 'none'" "$scratch/bad_cond.out" \
+  || { cat "$scratch/bad_cond.out"; fail "--conditions without the reference: message"; }
+
 # Sensitivity: baseline plus the two ends of each parameter, a table row for each.
 "$skinaid" experiment sensitivity --config "$scratch/small.yaml" --param speed --param noise \
   --range 0.5:1.5 --out "$scratch/sens" >"$scratch/sens.out" 2>&1 \
