@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -517,6 +519,8 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
     bool learning = false;
   };
   std::vector<std::vector<Planned>> plans(static_cast<std::size_t>(c.operators));
+  // Where each operator's plan splits: after the familiarization, after each condition.
+  std::vector<std::vector<std::size_t>> bounds(static_cast<std::size_t>(c.operators));
   if (options.shard.index < 1 || options.shard.index > options.shard.count)
     throw ConfigError(SourceLoc{c.file, 0, 0}, "shard " + std::to_string(options.shard.index) +
                                                    "/" + std::to_string(options.shard.count) +
@@ -554,6 +558,9 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
       }
     };
     add_phase(Condition::kNone, 0, "familiarize", c.familiarization, c.training_tasks, false);
+    auto& cuts = bounds[static_cast<std::size_t>(i)];
+    cuts.push_back(0);
+    cuts.push_back(plan.size());
     int order = 0;
     for (Condition cond : out.orders[static_cast<std::size_t>(i)]) {
       ++order;
@@ -561,107 +568,187 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
                          cond == Condition::kFused || cond == Condition::kServo;
       add_phase(cond, order, "train", c.training, c.training_tasks, aided);
       add_phase(cond, order, "measure", c.measured, c.tasks, false);
+      cuts.push_back(plan.size());
     }
   }
   std::size_t total = 0;
   for (const auto& p : plans) total += p.size();
 
-  // Pretrained weights: the nominal operator on the training tasks, learning on.
+  // Work units, run by a pool of workers. With the decision model an operator's conditions
+  // depend only on its familiarization (each condition keeps its own risk and trust, started
+  // from the familiarization's: OperatorModel::Memory), so each condition is a unit of its own
+  // once that operator's familiarization has run; the workers stay busy to the end of the run.
+  // The fixed-speed model carries its speed from one condition to the next: one unit per
+  // operator. The pretraining (the nominal operator on the training tasks, learning on, for
+  // the pretrained condition's weights) is a unit too; pretrained units wait for it. The
+  // trials are the same whatever the split and the number of workers.
+  struct Unit {
+    int op = -1;  // -1: the pretraining
+    std::size_t segment = 0, begin = 0, end = 0;
+    bool pretrained = false;  // needs the pretrained weights
+  };
+  const bool split = c.operator_model.kind == OperatorKind::kDecision && !options.whole_operators;
   const bool need_pretrain = std::find(c.conditions.begin(), c.conditions.end(),
                                        Condition::kPretrained) != c.conditions.end();
   aid::WeightSet pretrained = aid::empty_weight_set(layout, "pretrained");
-  if (need_pretrain && c.pretrain_trials > 0) {
-    OperatorParams nominal = nominal_operator(pop);
-    nominal.delay_estimate = c.delay.mean;
-    OperatorRun run(c, scene, model, robot, layout, aid_params, nominal);
-    run.sim().aid().reset_weights();
-    TrainingState training;
-    for (int k = 0; k < c.pretrain_trials; ++k) {
-      TrialRecord rec;
-      const int task = c.training_tasks[static_cast<std::size_t>(k) % c.training_tasks.size()];
-      run.begin_condition(Condition::kLearned, "train");
-      training.begin(run.op(), true, rec);
-      run.trial(Condition::kLearned, rec.learning, task,
-                seed_of(c.seed, {200, static_cast<std::uint64_t>(k)}), rec, nullptr);
-      training.end(run.op(), rec);
-    }
-    pretrained = run.sim().aid().weights("pretrained");
+  std::deque<Unit> ready;
+  std::vector<Unit> after_pretrain;  // pretrained units whose familiarization has run
+  bool pretrain_done = !(need_pretrain && c.pretrain_trials > 0);
+  std::size_t remaining = 0;
+  if (!pretrain_done) {
+    ready.push_back(Unit{});
+    ++remaining;
   }
+  const auto unit_of = [&](int i, std::size_t k) {
+    const auto& cuts = bounds[static_cast<std::size_t>(i)];
+    Unit u;
+    u.op = i;
+    u.segment = k;
+    u.begin = cuts[k];
+    u.end = split ? cuts[k + 1] : cuts.back();
+    const auto& plan = plans[static_cast<std::size_t>(i)];
+    for (std::size_t t = u.begin; t < u.end; ++t)
+      u.pretrained = u.pretrained || plan[t].rec.condition == Condition::kPretrained;
+    return u;
+  };
+  for (int i = 0; i < c.operators; ++i) {
+    if (plans[static_cast<std::size_t>(i)].empty()) continue;  // not this shard's
+    remaining += split ? bounds[static_cast<std::size_t>(i)].size() - 1 : 1;
+    ready.push_back(unit_of(i, 0));
+  }
+  std::vector<OperatorModel::Memory> memories(static_cast<std::size_t>(c.operators));
 
-  // Workers: one operator at a time each; results stay in operator order.
+  std::atomic<std::size_t> done_trials{0};
+  std::mutex progress_mutex;
+  // One unit's trials, in plan order.
+  const auto run_unit = [&](const Unit& u) {
+    if (u.op < 0) {
+      OperatorParams nominal = nominal_operator(pop);
+      nominal.delay_estimate = c.delay.mean;
+      OperatorRun run(c, scene, model, robot, layout, aid_params, nominal);
+      run.sim().aid().reset_weights();
+      TrainingState training;
+      for (int k = 0; k < c.pretrain_trials; ++k) {
+        TrialRecord rec;
+        const int task = c.training_tasks[static_cast<std::size_t>(k) % c.training_tasks.size()];
+        run.begin_condition(Condition::kLearned, "train");
+        training.begin(run.op(), true, rec);
+        run.trial(Condition::kLearned, rec.learning, task,
+                  seed_of(c.seed, {200, static_cast<std::uint64_t>(k)}), rec, nullptr);
+        training.end(run.op(), rec);
+      }
+      pretrained = run.sim().aid().weights("pretrained");
+      return;
+    }
+    auto& plan = plans[static_cast<std::size_t>(u.op)];
+    OperatorRun run(c, scene, model, robot, layout, aid_params,
+                    out.operators[static_cast<std::size_t>(u.op)],
+                    depth_setup ? &*depth_setup : nullptr, &options.assist);
+    if (u.segment > 0) run.op().restore(memories[static_cast<std::size_t>(u.op)]);
+    Condition current = Condition::kNone;
+    bool first = true;
+    TrainingState training;
+    std::set<std::pair<Condition, int>> logged;  // (condition, task) with a measured log
+    for (std::size_t k = u.begin; k < u.end; ++k) {
+      Planned& p = plan[k];
+      // Each condition starts from its own weights.
+      if (first || p.rec.condition != current) {
+        if (p.rec.condition == Condition::kPretrained) {
+          run.sim().aid().set_weights(pretrained);
+        } else {
+          run.sim(p.rec.condition).aid().reset_weights();
+        }
+        current = p.rec.condition;
+        first = false;
+        training = TrainingState{};
+      }
+      std::unique_ptr<RunLogWriter> log;
+      const std::pair<Condition, int> key{p.rec.condition, p.rec.task};
+      if (!options.logs_dir.empty() && p.rec.operator_id == c.log_operator &&
+          ((p.rec.phase == "measure" && !logged.count(key)) || c.log_all)) {
+        logged.insert(key);
+        p.rec.log_file = "op" + std::to_string(p.rec.operator_id) + "-" +
+                         to_string(p.rec.condition) + "-task" + std::to_string(p.rec.task);
+        if (c.log_all)
+          p.rec.log_file += "-" + p.rec.phase + "-s" + std::to_string(p.rec.session) + "-t" +
+                            std::to_string(p.rec.trial);
+        p.rec.log_file += ".csv";
+        log = std::make_unique<RunLogWriter>(options.logs_dir + "/" + p.rec.log_file,
+                                             run.log_columns(),
+                                             std::vector<std::pair<std::string, std::string>>{
+                                                 {"produced_by", "skinaid experiment"},
+                                                 {"experiment", c.name},
+                                                 {"operator", std::to_string(p.rec.operator_id)},
+                                                 {"condition", to_string(p.rec.condition)},
+                                                 {"task", std::to_string(p.rec.task)},
+                                                 {"seed", std::to_string(p.rec.seed)}});
+      }
+      run.begin_condition(p.rec.condition, p.rec.phase);
+      training.begin(run.op(), p.learning, p.rec);
+      run.trial(p.rec.condition, p.rec.learning, p.rec.task, p.rec.seed, p.rec, log.get());
+      training.end(run.op(), p.rec);
+      if (log) log->flush();
+      const std::size_t n_done = ++done_trials;
+      if (options.progress) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        options.progress(n_done, total);
+      }
+    }
+    if (split && u.segment == 0) memories[static_cast<std::size_t>(u.op)] = run.op().memory();
+  };
+
   int jobs =
       options.jobs > 0 ? options.jobs : static_cast<int>(std::thread::hardware_concurrency());
-  jobs = std::clamp(jobs, 1, std::max(1, shard_operators));
+  jobs = std::clamp(jobs, 1, std::max(1, static_cast<int>(remaining)));
   out.jobs = jobs;
-  std::atomic<int> next{0};
-  std::atomic<std::size_t> done{0};
-  std::mutex progress_mutex;
-  std::vector<std::string> errors(static_cast<std::size_t>(c.operators));
+  std::mutex m;  // guards the queue, the memories' hand-over and the errors
+  std::condition_variable wake;
+  bool failed = false;
+  std::vector<std::string> errors(static_cast<std::size_t>(c.operators) + 1);  // [0]: pretraining
   auto worker = [&] {
-    for (int i = next++; i < c.operators; i = next++) {
-      auto& plan = plans[static_cast<std::size_t>(i)];
-      if (plan.empty()) continue;  // not this shard's
+    std::unique_lock<std::mutex> lk(m);
+    for (;;) {
+      wake.wait(lk, [&] { return failed || !ready.empty() || remaining == 0; });
+      if (failed || ready.empty()) return;
+      const Unit u = ready.front();
+      ready.pop_front();
+      lk.unlock();
+      std::string error;
       try {
-        OperatorRun run(c, scene, model, robot, layout, aid_params,
-                        out.operators[static_cast<std::size_t>(i)],
-                        depth_setup ? &*depth_setup : nullptr, &options.assist);
-        Condition current = Condition::kNone;
-        bool first = true;
-        TrainingState training;
-        std::set<std::pair<Condition, int>> logged;  // (condition, task) with a measured log
-        for (Planned& p : plan) {
-          // Each condition starts from its own weights.
-          if (first || p.rec.condition != current) {
-            if (p.rec.condition == Condition::kPretrained) {
-              run.sim().aid().set_weights(pretrained);
-            } else {
-              run.sim(p.rec.condition).aid().reset_weights();
-            }
-            current = p.rec.condition;
-            first = false;
-            training = TrainingState{};
-          }
-          std::unique_ptr<RunLogWriter> log;
-          const std::pair<Condition, int> key{p.rec.condition, p.rec.task};
-          if (!options.logs_dir.empty() && p.rec.operator_id == c.log_operator &&
-              ((p.rec.phase == "measure" && !logged.count(key)) || c.log_all)) {
-            logged.insert(key);
-            p.rec.log_file = "op" + std::to_string(p.rec.operator_id) + "-" +
-                             to_string(p.rec.condition) + "-task" + std::to_string(p.rec.task);
-            if (c.log_all)
-              p.rec.log_file += "-" + p.rec.phase + "-s" + std::to_string(p.rec.session) + "-t" +
-                                std::to_string(p.rec.trial);
-            p.rec.log_file += ".csv";
-            log = std::make_unique<RunLogWriter>(
-                options.logs_dir + "/" + p.rec.log_file, run.log_columns(),
-                std::vector<std::pair<std::string, std::string>>{
-                    {"produced_by", "skinaid experiment"},
-                    {"experiment", c.name},
-                    {"operator", std::to_string(p.rec.operator_id)},
-                    {"condition", to_string(p.rec.condition)},
-                    {"task", std::to_string(p.rec.task)},
-                    {"seed", std::to_string(p.rec.seed)}});
-          }
-          run.begin_condition(p.rec.condition, p.rec.phase);
-          training.begin(run.op(), p.learning, p.rec);
-          run.trial(p.rec.condition, p.rec.learning, p.rec.task, p.rec.seed, p.rec, log.get());
-          training.end(run.op(), p.rec);
-          if (log) log->flush();
-          const std::size_t n = ++done;
-          if (options.progress) {
-            std::lock_guard<std::mutex> lock(progress_mutex);
-            options.progress(n, total);
+        run_unit(u);
+      } catch (const std::exception& e) {
+        error = e.what();
+      }
+      lk.lock();
+      --remaining;
+      if (!error.empty()) {
+        errors[static_cast<std::size_t>(u.op + 1)] = error;
+        failed = true;
+      } else if (u.op < 0) {
+        pretrain_done = true;
+        for (const Unit& w : after_pretrain) ready.push_front(w);
+        after_pretrain.clear();
+      } else if (split && u.segment == 0) {
+        // This operator's conditions next (in reverse, so they run in order).
+        const std::size_t n = bounds[static_cast<std::size_t>(u.op)].size() - 1;
+        for (std::size_t k = n - 1; k >= 1; --k) {
+          const Unit w = unit_of(u.op, k);
+          if (w.pretrained && !pretrain_done) {
+            after_pretrain.push_back(w);
+          } else {
+            ready.push_front(w);
           }
         }
-      } catch (const std::exception& e) {
-        errors[static_cast<std::size_t>(i)] = e.what();
       }
+      wake.notify_all();
     }
   };
   std::vector<std::thread> threads;
   for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
   worker();
   for (auto& t : threads) t.join();
+  if (!errors[0].empty()) throw ConfigError(SourceLoc{c.file, 0, 0}, "pretraining: " + errors[0]);
+  errors.erase(errors.begin());
   for (std::size_t i = 0; i < errors.size(); ++i) {
     if (!errors[i].empty()) {
       throw ConfigError(SourceLoc{c.file, 0, 0},

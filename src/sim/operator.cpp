@@ -348,6 +348,20 @@ void OperatorModel::start_trial(const Eigen::Isometry3d& wMgoal, std::uint64_t s
   last_frame_t_ = -1e9;
 }
 
+OperatorModel::Memory OperatorModel::memory() const noexcept {
+  Memory m;
+  m.speed = speed_;
+  std::copy(std::begin(conditions_), std::end(conditions_), std::begin(m.conditions));
+  m.key = key_;
+  return m;
+}
+
+void OperatorModel::restore(const Memory& memory) noexcept {
+  speed_ = memory.speed;
+  std::copy(std::begin(memory.conditions), std::end(memory.conditions), std::begin(conditions_));
+  key_ = std::clamp(memory.key, 0, kMaxConditions - 1);
+}
+
 void OperatorModel::begin_condition(int key, bool aided) noexcept {
   key = std::clamp(key, 0, kMaxConditions - 1);
   ConditionState& cs = conditions_[key];

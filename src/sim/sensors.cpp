@@ -17,9 +17,22 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kReferenceReflectivity = 0.9;  // the datasheets' white card
 constexpr double kClearanceMargin = 0.05;       // contact broad phase: look this far ahead [m]
-constexpr std::size_t kGroupSize = 12;
-constexpr double kProxMargin = 0.05;  // proximity candidate cache: valid while moved less [m] //
-                                      // contact points per broad-phase group
+constexpr std::size_t kGroupSize = 12;          // contact points per broad-phase group
+constexpr double kProxMargin = 0.05;  // proximity candidate cache: valid while moved less [m]
+
+// Whether the ray o + t d (inv = 1 / d componentwise) meets the box [lo, hi] (relative to o) for
+// some t in [0, limit]: the slab test.
+inline bool slab_within(const double* lo, const double* hi, const Eigen::Vector3d& inv,
+                        double limit) noexcept {
+  double t0 = 0.0, t1 = limit;
+  for (int a = 0; a < 3; ++a) {
+    double ta = lo[a] * inv[a], tb = hi[a] * inv[a];
+    if (ta > tb) std::swap(ta, tb);
+    if (ta > t0) t0 = ta;
+    if (tb < t1) t1 = tb;
+  }
+  return t0 <= t1;
+}
 
 }  // namespace
 
@@ -87,6 +100,8 @@ SkinSimulator::SkinSimulator(const model::Model& model, const skin::SkinLayout& 
       s.axis = d;
       s.cone_radius = std::sqrt(hl * hl + corner * corner) + 1e-6;
       s.half_diag = std::atan(std::tan(half) * std::sqrt(2.0)) + 1e-6;
+      s.cos_diag = std::cos(s.half_diag);
+      s.sin_diag = std::sin(s.half_diag);
       prox_.push_back(std::move(s));
     }
   }
@@ -272,35 +287,61 @@ double SkinSimulator::cast_grid(const Prox& s, const Eigen::Vector3d& o, const E
         kept[m++] = cand[c];
         continue;
       }
-      const double angle = std::acos(std::clamp(v.dot(axis) / dist, -1.0, 1.0));
-      if (angle - std::asin(rb / dist) <= s.half_diag) kept[m++] = cand[c];
+      // Kept when the angle to the sphere's centre is within half_diag + asin(rb / dist),
+      // compared as cosines (no acos, asin per candidate); the 1e-12 keeps a sphere on the
+      // boundary (keeping one too many costs a ray test, never a result).
+      // cos is decreasing on [0, pi], and half_diag + beta < pi (half_diag = atan(...) < pi/2,
+      // beta < pi/2 as rb < dist), so the comparison holds for a negative cosine too.
+      const double sb = rb / dist, cb = std::sqrt(1.0 - sb * sb);
+      const double cos_sum = s.cos_diag * cb - s.sin_diag * sb;  // cos(half_diag + beta)
+      if (v.dot(axis) / dist >= cos_sum - 1e-12) kept[m++] = cand[c];
     }
     cand = kept;
     n = m;
     if (n == 0) return best;
   }
   RayHit hit;
+  const auto exact = [&](int c, const Eigen::Vector3d& d, double limit) {
+    if (scene_.raycast_object(cand[c], o, d, limit, hit) && hit.distance < best) {
+      best = hit.distance;
+      if (object) *object = cand[c];
+    }
+  };
+  if (n > kProxCandidates) {  // more objects near than the fixed list holds: boxes read per ray
+    for (const Eigen::Vector3d& r : s.rays) {
+      const Eigen::Vector3d d = R * r;
+      const Eigen::Vector3d inv = d.cwiseInverse();
+      for (int c = 0; c < n; ++c) {
+        const double limit = std::min(best, s.range);
+        const Eigen::AlignedBox3d& b = scene_.bounds(cand[c]);
+        if (!b.isEmpty()) {
+          const Eigen::Vector3d lo = b.min() - o, hi = b.max() - o;
+          if (!slab_within(lo.data(), hi.data(), inv, limit)) continue;
+        }
+        exact(c, d, limit);
+      }
+    }
+    return best;
+  }
+  // The candidates' boxes relative to the origin, once for all rays (planes: no box).
+  double lo[kProxCandidates][3], hi[kProxCandidates][3];
+  bool boxed[kProxCandidates];
+  for (int c = 0; c < n; ++c) {
+    const Eigen::AlignedBox3d& b = scene_.bounds(cand[c]);
+    boxed[c] = !b.isEmpty();
+    for (int a = 0; a < 3; ++a) {
+      lo[c][a] = b.min()[a] - o[a];
+      hi[c][a] = b.max()[a] - o[a];
+    }
+  }
   for (const Eigen::Vector3d& r : s.rays) {
     const Eigen::Vector3d d = R * r;
     const Eigen::Vector3d inv = d.cwiseInverse();
     for (int c = 0; c < n; ++c) {
       const double limit = std::min(best, s.range);
-      // Cheap slab test against the candidate's box before the exact test (planes: no box).
-      const Eigen::AlignedBox3d& b = scene_.bounds(cand[c]);
-      if (!b.isEmpty()) {
-        double t0 = 0.0, t1 = limit;
-        for (int a = 0; a < 3; ++a) {
-          double ta = (b.min()[a] - o[a]) * inv[a], tb = (b.max()[a] - o[a]) * inv[a];
-          if (ta > tb) std::swap(ta, tb);
-          if (ta > t0) t0 = ta;
-          if (tb < t1) t1 = tb;
-        }
-        if (t0 > t1) continue;
-      }
-      if (scene_.raycast_object(cand[c], o, d, limit, hit) && hit.distance < best) {
-        best = hit.distance;
-        if (object) *object = cand[c];
-      }
+      // Cheap slab test against the candidate's box before the exact test.
+      if (boxed[c] && !slab_within(lo[c], hi[c], inv, limit)) continue;
+      exact(c, d, limit);
     }
   }
   return best;

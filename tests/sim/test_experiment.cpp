@@ -304,7 +304,9 @@ TEST(Experiment, AidedTrainingEndsOnceTheOperatorIsComfortable) {
     for (const TrialRecord& t : r.trials) {
       if (t.operator_id != op) continue;
       if (t.condition == Condition::kNone || t.phase != "train") {
-        if (t.condition == Condition::kNone) EXPECT_FALSE(t.learning);
+        if (t.condition == Condition::kNone) {
+          EXPECT_FALSE(t.learning);
+        }
         continue;
       }
       if (!learning) {
@@ -709,6 +711,28 @@ TEST(Experiment, FixedSpeedRunsDoNotSeeTheDecisionParameters) {
     differs = differs || d.trials[i].time_s != a.trials[i].time_s;
   }
   EXPECT_TRUE(differs);
+}
+
+// The decision model's conditions run as units of their own from the familiarization's memory:
+// the same trials as running each operator's protocol on one worker, the pretrained condition
+// included (its units wait for the pretraining).
+TEST(Experiment, SplittingOperatorsByConditionKeepsTheTrials) {
+  const ExperimentConfig c = load_experiment_config(write_config(
+      "split",
+      "operators: 3\nconditions: [none, learned, pretrained]\ntasks: [1, 3]\n"
+      "familiarization: {sessions: 1, repetitions: 1}\n"
+      "training: {sessions: 1, repetitions: 1}\nmeasured: {sessions: 1, repetitions: 1}\n"
+      "pretrain_trials: 2\noperator: {model: decision}\n"));
+  RunOptions whole, split1, split2;
+  whole.jobs = 2;
+  whole.whole_operators = true;
+  split1.jobs = 1;
+  split2.jobs = 2;
+  const std::string w = trials_text(run_experiment(c, whole), "split_whole");
+  EXPECT_EQ(trials_text(run_experiment(c, split1), "split_1"), w);
+  EXPECT_EQ(trials_text(run_experiment(c, split2), "split_2"), w);
+  EXPECT_NE(w.find(",pretrained,"), std::string::npos);
+  EXPECT_NE(w.find(",familiarize,"), std::string::npos);
 }
 
 TEST(Experiment, DecisionModelIsDeterministicWhateverTheThreads) {

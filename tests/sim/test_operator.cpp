@@ -463,6 +463,43 @@ TEST(DecisionOperator, NewConditionsStartFromTheFamiliarizationAndForget) {
   EXPECT_GT(op.risk(4), 1.0 - 1e-12);
 }
 
+// The experiment runs an operator's conditions on separate workers from the familiarization's
+// memory: a model restored from another's memory must go on exactly as that one does.
+TEST(OperatorModel, RestoredMemoryGoesOnLikeTheOriginal) {
+  for (OperatorKind kind : {OperatorKind::kDecision, OperatorKind::kFixedSpeed}) {
+    OperatorParams p;
+    OperatorModel a = kind == OperatorKind::kDecision
+                          ? decision_operator(p)
+                          : OperatorModel(p, direct(), aid::FeedbackParams{}, kDt);
+    OperatorModel b = a;  // same parameters, fresh memory
+    a.begin_condition(0, false);
+    for (int k = 0; k < 3; ++k) {
+      (void)reach(a, 0.3, 40 + static_cast<std::uint64_t>(k), 0.0, k == 1 ? 50 : -1);
+      a.end_trial(k == 1 ? 1 : 0);
+      a.observe(0.1, k == 1, false, k == 1);
+    }
+    b.restore(a.memory());
+    EXPECT_DOUBLE_EQ(b.speed(), a.speed());
+    EXPECT_DOUBLE_EQ(b.risk(0), a.risk(0));
+    for (OperatorModel* m : {&a, &b}) m->begin_condition(3, true);
+    EXPECT_DOUBLE_EQ(b.risk(3), a.risk(3));
+    EXPECT_DOUBLE_EQ(b.trust(3), a.trust(3));
+    const Outcome oa = reach(a, 0.3, 99, 0.5), ob = reach(b, 0.3, 99, 0.5);
+    EXPECT_EQ(oa.time, ob.time);
+    EXPECT_EQ(oa.error, ob.error);
+    EXPECT_EQ(oa.submovements, ob.submovements);
+    // A fresh model (no restore) does not, after the collision the first one learned from.
+    if (kind == OperatorKind::kFixedSpeed) {
+      OperatorModel fresh(p, direct(), aid::FeedbackParams{}, kDt);
+      EXPECT_NE(fresh.speed(), a.speed());
+    } else {
+      OperatorModel fresh = decision_operator(p);
+      fresh.begin_condition(3, true);
+      EXPECT_NE(fresh.risk(3), a.risk(3));
+    }
+  }
+}
+
 TEST(DecisionOperator, TrustLowersThePerceivedRiskAndRaisesTheSpeed) {
   OperatorParams p;
   p.trust0 = 0.0;

@@ -245,6 +245,11 @@ struct RunOptions {
   std::function<void(std::size_t, std::size_t)> progress;
   //! The command assist of the `servo` condition (required when it is among the conditions).
   AssistFactory assist;
+  //! Run each operator's whole protocol on one worker. By default, with the decision model
+  //! (whose conditions depend only on the familiarization), each condition of an operator is a
+  //! unit of work of its own, so the workers stay busy to the end; the trials are the same
+  //! either way (this switch is how the tests check that).
+  bool whole_operators = false;
 };
 
 //! Run the whole protocol. Throws ConfigError for inconsistent inputs (a task without a target

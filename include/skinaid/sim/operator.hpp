@@ -233,6 +233,25 @@ class OperatorModel {
   //! familiarization's risk evidence and trust0. `aided`: the operator knows an aid is on.
   void begin_condition(int key, bool aided) noexcept;
   static constexpr int kMaxConditions = 8;
+  //! One condition's memory (decision model): discounted risk evidence and trust.
+  struct ConditionState {
+    bool used = false;
+    bool aided = false;
+    double events = 0.0, predicted = 0.0;  //!< discounted evidence [events]
+    double trust = 0.5;                    //!< [0, 1]
+    int successes = 0, failures = 0;       //!< this trial, applied at end_trial
+  };
+  //! What the operator carries from one trial to the next: the preferred speed (adapted by the
+  //! fixed-speed model) and each condition's risk evidence and trust. Everything else starts
+  //! anew with each trial (start_trial). Restored into another OperatorModel of the same
+  //! parameters, that model goes on exactly as this one would.
+  struct Memory {
+    double speed = 0.0;  //!< [m/s]
+    ConditionState conditions[kMaxConditions];
+    int key = 0;
+  };
+  Memory memory() const noexcept;
+  void restore(const Memory& memory) noexcept;
   //! Decision model: the risk estimate kappa of condition `key` (observed / predicted events).
   double risk(int key) const noexcept;
   //! Decision model: trust in the aid of condition `key`.
@@ -293,13 +312,6 @@ class OperatorModel {
   double pace() const noexcept { return trial_factor_ * (exploring_ ? p_.explore : 1.0); }
 
   // Decision model.
-  struct ConditionState {
-    bool used = false;
-    bool aided = false;
-    double events = 0.0, predicted = 0.0;  // discounted evidence
-    double trust = 0.5;
-    int successes = 0, failures = 0;  // this trial, applied at end_trial
-  };
   double clearance_at(const Eigen::Isometry3d& wMe, Eigen::Vector3d* closest) const noexcept;
   // Device and arm cap on the peak speed along tip x-z direction u [m/s].
   double speed_cap(const Eigen::Vector2d& u, const Percept& percept) const noexcept;

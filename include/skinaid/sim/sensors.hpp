@@ -126,9 +126,10 @@ class SkinSimulator {
     double range;                       // ray length [m]
     Eigen::Vector3d cone_center;        // bounding sphere of the ray grid's frustum, link frame
     double cone_radius;
-    Eigen::Vector3d axis;   // unit viewing direction, link frame
-    double half_diag;       // half-angle of the cone around the grid's corner rays [rad]
-    bool external = false;  // a depth input (signal kind depth_proximity): not simulated here
+    Eigen::Vector3d axis;       // unit viewing direction, link frame
+    double half_diag;           // half-angle of the cone around the grid's corner rays [rad]
+    double cos_diag, sin_diag;  // of half_diag
+    bool external = false;      // a depth input (signal kind depth_proximity): not simulated here
   };
   struct Probe {
     int link;
