@@ -350,7 +350,31 @@ void add_sensitivity_command(CLI::App& experiment) {
       std::fprintf(stderr, "sensitivity: run %zu/%zu (%s), %.0f s elapsed\n", i + 1, runs.size(),
                    runs[i].first.empty() ? "baseline" : dir.substr(out.size() + 1).c_str(),
                    clock.now());
-      run_quietly(a->run, c, dir, sim::Shard{});
+      if (runs[i].first.empty()) {
+        run_quietly(a->run, c, dir, sim::Shard{});
+        continue;
+      }
+      // A factor that takes the parameter out of its valid range (a fraction above 1, explore
+      // below 1) is reported, not run; the study goes on with the other runs.
+      try {
+        run_quietly(a->run, c, dir, sim::Shard{});
+      } catch (const ConfigError& e) {
+        make_directories(dir);
+        std::string reason;
+        for (const char ch : std::string(e.what())) {
+          if (ch == '\n' || ch == '\t') {
+            reason += ' ';
+          } else if (static_cast<unsigned char>(ch) >= 0x20) {
+            if (ch == '"' || ch == '\\') reason += '\\';
+            reason += ch;
+          }
+        }
+        std::ofstream skipped(dir + "/skipped.json");
+        skipped << "{\"scale\": {\"" << runs[i].first << "\": " << runs[i].second
+                << "}, \"reason\": \"" << reason << "\"}\n";
+        std::fprintf(stderr, "sensitivity: %s not run: %s\n", dir.substr(out.size() + 1).c_str(),
+                     e.what());
+      }
     }
     aggregate("sensitivity", out, !a->run.no_plots);
   });

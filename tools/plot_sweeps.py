@@ -137,8 +137,14 @@ def sensitivity(d, plots):
     if not os.path.isdir(base_dir):
         fail(d, "no baseline/ (run `skinaid experiment sensitivity --param ...`)")
     ref, base = changes(os.path.join(base_dir, "summary.json"))
-    runs = []
+    runs, skipped = [], []
     for rd in sorted(glob.glob(os.path.join(d, "*@*"))):
+        if os.path.exists(os.path.join(rd, "skipped.json")):
+            sk = load_json(os.path.join(rd, "skipped.json"))
+            if not isinstance(sk, dict) or not isinstance(sk.get("scale"), dict):
+                fail(os.path.join(rd, "skipped.json"), "expected scale and reason")
+            skipped.append((os.path.basename(rd), str(sk.get("reason", ""))))
+            continue
         sw = load_json(os.path.join(rd, "sweep.json"))
         scale = sw.get("scale") if isinstance(sw, dict) else None
         if not isinstance(scale, dict) or len(scale) != 1:
@@ -175,6 +181,12 @@ def sensitivity(d, plots):
         order = sorted(params, key=lambda p: -abs(span[p]) if not math.isnan(span[p]) else 0)
         lines += ["", "Largest spans of the completion-time change: " +
                   ", ".join(f"{p} ({100 * span[p]:.1f} points)" for p in order[:5]), ""]
+    if skipped:
+        lines += ["## Not run", "",
+                  "These factors take the parameter out of its valid range; the tornado plot "
+                  "has no bar for them.", ""]
+        lines += [f"- `{name}`: {reason}" for name, reason in skipped]
+        lines.append("")
     md = "\n".join(lines) + "\n"
     with open(os.path.join(d, "sensitivity.md"), "w") as f:
         f.write(md)
@@ -191,8 +203,10 @@ def sensitivity(d, plots):
                 spans = []
                 for p in params:
                     v = [(f, 100 * ch[cond][k]) for q, f, ch in runs if q == p and cond in ch]
-                    lo = min(v)[1] if v else float("nan")  # at the smallest factor
-                    hi = max(v)[1] if v else float("nan")  # at the largest factor
+                    below = [x for x in v if x[0] < 1.0]
+                    above = [x for x in v if x[0] > 1.0]
+                    lo = min(below)[1] if below else float("nan")  # at the smallest factor
+                    hi = max(above)[1] if above else float("nan")  # at the largest factor
                     spans.append((p, lo, hi))
                 spans.sort(key=lambda s: abs(s[2] - s[1]) if not math.isnan(s[2] - s[1]) else 0)
                 for y, (p, lo, hi) in enumerate(spans):

@@ -506,6 +506,15 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
   for (int i = 0; i < c.operators; ++i) {
     OperatorParams op = pop.draw(pop_rng);
     op.delay_estimate = c.delay.mean;  // practised on the same link (familiarization)
+    // Checked before any trial runs (a scaled parameter can leave its valid range).
+    if (const Diagnostics d = op.validate(SourceLoc{c.population, 0, 0}); !d.empty()) {
+      std::string scaled;
+      for (const auto& [name, factor] : c.population_scale)
+        scaled += (scaled.empty() ? "" : ", ") + name + " x " + std::to_string(factor);
+      d.throw_if_any("operator " + std::to_string(i + 1) + " drawn from " + c.population +
+                     (scaled.empty() ? std::string() : " (scaled: " + scaled + ")") +
+                     " is not a valid operator");
+    }
     out.operators.push_back(op);
     std::vector<Condition> order;
     for (int k : condition_order(i, static_cast<int>(c.conditions.size())))

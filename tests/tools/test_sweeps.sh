@@ -69,13 +69,17 @@ grep -q "reference condition 'none'" "$scratch/bad_cond.out" \
   || { cat "$scratch/bad_cond.out"; fail "--conditions without the reference: message"; }
 
 # Sensitivity: baseline plus the two ends of each parameter, a table row for each.
+# explore x 0.5 leaves its valid range (>= 1): reported as not run, the study goes on.
 "$skinaid" experiment sensitivity --config "$scratch/small.yaml" --param speed --param noise \
-  --range 0.5:1.5 --out "$scratch/sens" >"$scratch/sens.out" 2>&1 \
+  --param explore --range 0.5:1.5 --out "$scratch/sens" >"$scratch/sens.out" 2>&1 \
   || { cat "$scratch/sens.out"; fail "sensitivity failed"; }
-for d in baseline speed@0.5 speed@1.5 noise@0.5 noise@1.5; do
+for d in baseline speed@0.5 speed@1.5 noise@0.5 noise@1.5 explore@1.5; do
   [ -f "$scratch/sens/$d/summary.json" ] || fail "no sens/$d"
 done
 grep -q '^| speed | 0.5 |' "$scratch/sens/sensitivity.md" || fail "sensitivity.md row"
+[ -f "$scratch/sens/explore@0.5/skipped.json" ] || fail "explore@0.5 not marked skipped"
+grep -q 'explore@0.5.*operator.explore must be >= 1' "$scratch/sens/sensitivity.md" \
+  || { cat "$scratch/sens/sensitivity.md"; fail "skipped run not reported"; }
 [ -s "$scratch/sens/plots/sensitivity.png" ] || fail "no sensitivity.png"
 
 # Bad input to the aggregator: exit 2 with the file named, no traceback.
