@@ -349,7 +349,11 @@ class OperatorRun {
       rec.w_max.push_back(net.max_weight());
     }
     op_.end_trial(rec.collisions);
-    if (decision) rec.operator_speed = op_.mean_speed();
+    if (decision) {
+      rec.operator_speed = op_.mean_speed();
+      rec.trust = op_.trust(op_.condition_key());
+      rec.risk = op_.risk(op_.condition_key());
+    }
   }
 
  private:

@@ -159,14 +159,15 @@ void write_trials_csv(const ExperimentResult& r, const std::string& path) {
   o << "# produced_by: skinaid experiment\n# config: " << r.config.file
     << "\n# experiment: " << r.config.name << "\n# seed: " << r.config.seed
     << "\n# date: " << today() << "\n# units: time_s, penalty_s, score_s [s]; assisted_pct [%];"
-    << " collision_force_n [N s]; operator_speed [m/s]; learning [0/1]\n";
+    << " collision_force_n [N s]; operator_speed [m/s]; learning [0/1]; trust [0-1] and risk"
+    << " [1] after the trial (decision model; nan with fixed-speed)\n";
   o << "operator,condition,order,phase,session,trial,task,repetition,seed,time_s,collisions,"
        "penalty_s,score_s,completed,assisted_pct,r_max_p90";
   for (const auto& l : r.links) o << ",w_mean:" << l;
   for (const auto& l : r.links) o << ",w_max:" << l;
   const bool servo = std::find(r.config.conditions.begin(), r.config.conditions.end(),
                                Condition::kServo) != r.config.conditions.end();
-  o << ",collision_force_n,submovements,operator_speed,learning,collided"
+  o << ",collision_force_n,submovements,operator_speed,learning,trust,risk,collided"
     << (servo ? ",assist_pct" : "") << "\n";
   for (const TrialRecord& t : r.trials) {
     o << t.operator_id << ',' << to_string(t.condition) << ',' << t.order << ',' << t.phase << ','
@@ -177,7 +178,8 @@ void write_trials_csv(const ExperimentResult& r, const std::string& path) {
     for (double w : t.w_mean) o << ',' << fmt(w, 6);
     for (double w : t.w_max) o << ',' << fmt(w, 6);
     o << ',' << fmt(t.collision_force_n, 4) << ',' << t.submovements << ','
-      << fmt(t.operator_speed, 4) << ',' << (t.learning ? 1 : 0) << ',' << t.collided;
+      << fmt(t.operator_speed, 4) << ',' << (t.learning ? 1 : 0) << ',' << fmt(t.trust, 4) << ','
+      << fmt(t.risk, 4) << ',' << t.collided;
     if (servo) o << ',' << fmt(t.assist_pct, 2);
     o << '\n';
   }

@@ -138,6 +138,8 @@ nlohmann::json trial_json(const TrialRecord& t) {
                         {"collision_force_n", number(t.collision_force_n)},
                         {"submovements", t.submovements},
                         {"operator_speed", number(t.operator_speed)},
+                        {"trust", number(t.trust)},
+                        {"risk", number(t.risk)},
                         {"log_file", t.log_file},
                         {"collided", t.collided},
                         {"assist_pct", number(t.assist_pct)},
@@ -169,6 +171,8 @@ TrialRecord trial_from(const PartialReader& r, const nlohmann::json& j, const st
   t.collision_force_n = r.real(j, "collision_force_n", where);
   t.submovements = static_cast<int>(r.integer(j, "submovements", where));
   t.operator_speed = r.real(j, "operator_speed", where);
+  t.trust = r.real(j, "trust", where);
+  t.risk = r.real(j, "risk", where);
   t.log_file = r.text(j, "log_file", where);
   t.collided = r.text(j, "collided", where);
   t.assist_pct = r.real(j, "assist_pct", where);

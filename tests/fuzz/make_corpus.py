@@ -295,7 +295,7 @@ write_corpus("evdev", {
 # fuzz_partial: partial.json of a sharded experiment run (sim/experiment_shard.cpp).
 TRIAL = {"assist_pct": 0.0, "assisted_pct": 0.0, "collided": "", "collision_force_n": 0.0,
          "collisions": 0, "completed": True, "condition": "none", "learning": False,
-         "log_file": "", "operator": 1, "operator_speed": 0.166, "order": 1, "penalty_s": 0.0,
+         "log_file": "", "operator": 1, "operator_speed": 0.166, "trust": 0.5, "risk": 1.0, "order": 1, "penalty_s": 0.0,
          "phase": "measure", "r_max_p90": 0.279, "repetition": 1, "score_s": 10.51,
          "seed": 9561679538993678924, "session": 1, "submovements": 4, "task": 1,
          "time_s": 10.51, "trial": 1, "w_max": [0.0] * 5, "w_mean": [0.0] * 5}

@@ -1,5 +1,6 @@
 #include "skinaid/sim/experiment.hpp"
 
+#include <cmath>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -739,5 +740,14 @@ TEST(Experiment, DecisionModelIsDeterministicWhateverTheThreads) {
   const ExperimentResult a = small_run("decision_1", "operator: {model: decision}\n", 1);
   const ExperimentResult b = small_run("decision_2", "operator: {model: decision}\n", 2);
   EXPECT_EQ(trials_text(a, "decision_1"), trials_text(b, "decision_2"));
-  for (const TrialRecord& t : a.trials) EXPECT_GT(t.operator_speed, 0.0);  // mean chosen speed
+  for (const TrialRecord& t : a.trials) {
+    EXPECT_GT(t.operator_speed, 0.0);  // mean chosen speed
+    // The operator's state after the trial: trust in [0, 1], a positive risk estimate.
+    EXPECT_TRUE(t.trust >= 0.0 && t.trust <= 1.0) << t.trust;
+    EXPECT_TRUE(std::isfinite(t.risk) && t.risk > 0.0) << t.risk;
+  }
+  EXPECT_NE(trials_text(a, "decision_1").find(",trust,risk,"), std::string::npos);
+  // The fixed-speed model has neither.
+  const ExperimentResult f = small_run("decision_fixed", "operator: {model: fixed-speed}\n", 1);
+  for (const TrialRecord& t : f.trials) EXPECT_TRUE(std::isnan(t.trust) && std::isnan(t.risk));
 }

@@ -33,6 +33,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -178,9 +179,14 @@ struct TrialRecord {
   double collision_force_n = 0.0;  //!< summed taxel force over contact ticks / ticks per second
   int submovements = 0;
   double operator_speed = 0.0;  //!< the operator's preferred speed during the trial [m/s]
-  std::string log_file;         //!< relative to logs/ when logged
-  std::string collided;         //!< per collision episode "link:object", ';'-separated
-  double assist_pct = 0.0;      //!< of the trial time the command assist was active [%]
+  //! Decision model, after the trial: the operator's trust in the aid of this trial's condition
+  //! [0, 1] and its risk estimate (observed / self-predicted near-misses and collisions,
+  //! OperatorModel::risk) [1]. NaN with the fixed-speed model.
+  double trust = std::numeric_limits<double>::quiet_NaN();
+  double risk = std::numeric_limits<double>::quiet_NaN();
+  std::string log_file;     //!< relative to logs/ when logged
+  std::string collided;     //!< per collision episode "link:object", ';'-separated
+  double assist_pct = 0.0;  //!< of the trial time the command assist was active [%]
   //! Learning was on in this trial (aided training until the operator ended it, see
   //! OperatorParams::comfort).
   bool learning = false;

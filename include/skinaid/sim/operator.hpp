@@ -256,6 +256,8 @@ class OperatorModel {
   double risk(int key) const noexcept;
   //! Decision model: trust in the aid of condition `key`.
   double trust(int key) const noexcept;
+  //! The condition key of the current trials (begin_condition).
+  int condition_key() const noexcept { return key_; }
   //! Decision model: clean-up-free probes for tests: the expected-cost-optimal peak speed (no
   //! choice noise) of a sub-movement of amplitude `distance` [m] to tolerance `width` [m] with
   //! perceived clearance `clearance` [m] and perceptual clearance sd `sigma_percept` [m], under
