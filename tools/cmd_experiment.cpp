@@ -89,7 +89,7 @@ void add_merge_command(CLI::App& experiment) {
 
 // Options shared by `experiment` and `experiment sensitivity`.
 struct RunArgs {
-  std::string config, out, shard, seeds, conditions;
+  std::string config, out, shard, seeds, conditions, delays;
   std::vector<std::string> scale;
   int jobs = 0, operators = 0;
   long seed = -1;
@@ -229,7 +229,7 @@ void run_one(const RunArgs& a, const sim::ExperimentConfig& c, const std::string
   write_outputs(r, out, opt.logs_dir, plots);
   // What a sweep's aggregation (tools/plot_sweeps.py) needs to know of this run.
   std::ofstream sweep(out + "/sweep.json");
-  sweep << "{\"seed\": " << c.seed << ", \"scale\": {";
+  sweep << "{\"seed\": " << c.seed << ", \"delay\": " << c.delay.mean << ", \"scale\": {";
   for (std::size_t k = 0; k < c.population_scale.size(); ++k)
     sweep << (k ? ", " : "") << '"' << c.population_scale[k].first
           << "\": " << c.population_scale[k].second;
@@ -275,6 +275,26 @@ std::vector<std::uint64_t> parse_seeds(const std::string& text) {
       if (std::find(out.begin(), out.end(), s) == out.end()) out.push_back(s);
   }
   if (out.empty()) throw bad();
+  return out;
+}
+
+// "0,0.3,0.6": mean delays [s], each finite, >= 0 and at most 10 s, without repeats.
+std::vector<double> parse_delays(const std::string& text) {
+  std::vector<double> out;
+  std::stringstream ss(text);
+  std::string part;
+  while (std::getline(ss, part, ',')) {
+    char* end = nullptr;
+    const double d = std::strtod(part.c_str(), &end);
+    if (part.empty() || end != part.c_str() + part.size() || !std::isfinite(d) || d < 0.0 ||
+        d > 10.0 || std::find(out.begin(), out.end(), d) != out.end())
+      throw CLI::ValidationError("--delays",
+                                 "expected distinct mean delays in seconds, 0 to 10, like "
+                                 "0,0.3,0.6; got '" +
+                                     text + "'");
+    out.push_back(d);
+  }
+  if (out.empty()) throw CLI::ValidationError("--delays", "expected at least one delay");
   return out;
 }
 
@@ -390,6 +410,10 @@ void add_experiment_command(CLI::App& app) {
   cmd->add_option("--shard", a->shard,
                   "K/N: run only operators i with i mod N = K-1 and write <out>/partial.json "
                   "(merge the N partials with `skinaid experiment merge`)");
+  cmd->add_option("--delays", a->delays,
+                  "run once per mean round-trip delay [s] (0,0.3,0.6) into <out>/delay-D/, the sd "
+                  "scaled with the mean, and report time and sub-movements against delay "
+                  "(tools/plot_sweeps.py delays)");
   cmd->add_option("--seeds", a->seeds,
                   "run once per seed (1-10, 1,4,7) into <out>/seed-S/ and report each "
                   "condition's change across seeds (tools/plot_sweeps.py)");
@@ -403,6 +427,28 @@ void add_experiment_command(CLI::App& app) {
       throw CLI::ValidationError("--shard",
                                  "expected K/N with 1 <= K <= N, got '" + a->shard + "'");
     const std::string out = default_out(*a, c);
+    if (!a->seeds.empty() && !a->delays.empty())
+      throw CLI::ValidationError("--delays", "--delays and --seeds do not combine");
+    if (!a->delays.empty()) {
+      if (!shard.whole())
+        throw CLI::ValidationError("--delays", "--delays and --shard do not combine");
+      const std::vector<double> delays = parse_delays(a->delays);
+      const double mean = c.delay.mean, sd = c.delay.sd;
+      MonotonicClock clock;
+      for (std::size_t i = 0; i < delays.size(); ++i) {
+        sim::ExperimentConfig cd = c;
+        cd.delay.mean = delays[i];
+        // The file's relative spread kept (its sd alone when its mean is 0).
+        cd.delay.sd = mean > 0.0 ? sd * delays[i] / mean : sd;
+        char name[64];
+        std::snprintf(name, sizeof name, "/delay-%g", delays[i]);
+        std::fprintf(stderr, "delays: run %zu/%zu (mean delay %g s), %.0f s elapsed\n", i + 1,
+                     delays.size(), delays[i], clock.now());
+        run_quietly(*a, cd, out + name, shard);
+      }
+      aggregate("delays", out, !a->no_plots);
+      return;
+    }
     if (a->seeds.empty()) {
       run_one(*a, c, out, shard, !a->no_plots);
       return;

@@ -3,6 +3,7 @@
 
     /usr/bin/python3 tools/plot_sweeps.py seeds DIR [--no-plots]
     /usr/bin/python3 tools/plot_sweeps.py sensitivity DIR [--no-plots]
+    /usr/bin/python3 tools/plot_sweeps.py delays DIR [--no-plots]
 
 seeds: DIR/seed-*/summary.json (written by `skinaid experiment --seeds LIST`, or by any runs put
 there, e.g. merged Slurm runs). For every condition against the reference: the change in median
@@ -14,6 +15,13 @@ sensitivity`; each holds summary.json and sweep.json). For every condition again
 reference, how its change in median completion time and in collisions moves when one
 population parameter is scaled. Writes DIR/sensitivity.csv, DIR/sensitivity.md (printed) and
 DIR/plots/sensitivity.png (a tornado plot per condition).
+
+delays: DIR/delay-*/ (written by `skinaid experiment --delays LIST`; each holds summary.json,
+sweep.json and trials.csv). Per condition and mean delay: the median completion time, the
+sub-movements and collisions per measured trial; and Ferrell's (1965) move-and-wait form
+T(d) = T0 + N d fitted to the medians, whose slope N is the number of delay-long waits a trial
+costs, set against the sub-movements counted. Writes DIR/delays.csv, DIR/delays.md (printed)
+and DIR/plots/delays.png.
 
 Changes are relative: median(condition) / median(reference) - 1, and collisions per trial
 likewise (nan when the reference had none). Bad input exits 2 with `plot_sweeps: FILE: what`.
@@ -132,6 +140,117 @@ def seeds(d, plots):
         save(fig, d, "seeds.png")
 
 
+def measured_counts(path):
+    """{condition: (measured trials, sub-movements per trial, collisions per trial)} of trials.csv"""
+    try:
+        with open(path, newline="") as f:
+            rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    except OSError as e:
+        fail(path, f"cannot read ({e.strerror})")
+    out = {}
+    for lineno, r in enumerate(rows, start=2):
+        try:
+            if r["phase"] != "measure":
+                continue
+            n, s, c = out.get(r["condition"], (0, 0, 0))
+            out[r["condition"]] = (n + 1, s + int(r["submovements"]), c + int(r["collisions"]))
+        except (KeyError, TypeError, ValueError) as e:
+            fail(path, f"data row {lineno}: expected phase, condition, submovements, collisions "
+                       f"({e})")
+    return {k: (n, s / n, c / n) for k, (n, s, c) in out.items() if n > 0}
+
+
+def fit_line(xs, ys):
+    """Least squares y = a + b x: (a, b), or (nan, nan) with fewer than two distinct x."""
+    pts = [(x, y) for x, y in zip(xs, ys) if not math.isnan(y)]
+    if len({x for x, _ in pts}) < 2:
+        return float("nan"), float("nan")
+    mx = sum(x for x, _ in pts) / len(pts)
+    my = sum(y for _, y in pts) / len(pts)
+    sxx = sum((x - mx) ** 2 for x, _ in pts)
+    b = sum((x - mx) * (y - my) for x, y in pts) / sxx
+    return my - b * mx, b
+
+
+def delays(d, plots):
+    runs = []
+    for rd in glob.glob(os.path.join(d, "delay-*")):
+        sw = load_json(os.path.join(rd, "sweep.json"))
+        if not isinstance(sw, dict) or not isinstance(sw.get("delay"), (int, float)):
+            fail(os.path.join(rd, "sweep.json"), "expected a number 'delay'")
+        s = load_json(os.path.join(rd, "summary.json"))
+        try:
+            medians = {c: float(r["overall"]["median_s"]) for c, r in s["results"].items()}
+        except (KeyError, TypeError, ValueError) as e:
+            fail(os.path.join(rd, "summary.json"), f"not a skinaid experiment summary ({e})")
+        runs.append((float(sw["delay"]), medians, measured_counts(os.path.join(rd, "trials.csv"))))
+    if not runs:
+        fail(d, "no delay-*/ directories (run `skinaid experiment --delays LIST --out DIR`)")
+    runs.sort(key=lambda r: r[0])
+    conds = list(dict.fromkeys(c for _, m, _ in runs for c in m))
+    rows = []
+    for delay, medians, counts in runs:
+        for cond in conds:
+            n, subs, coll = counts.get(cond, (0, float("nan"), float("nan")))
+            rows.append({"delay_s": delay, "condition": cond, "trials": n,
+                         "median_s": medians.get(cond, float("nan")),
+                         "submovements_per_trial": subs, "collisions_per_trial": coll})
+    with open(os.path.join(d, "delays.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rows)
+    lines = [f"# Completion time against delay ({len(runs)} mean delays)", "",
+             "Measured trials; median completion time (time + penalty), sub-movements and "
+             "collisions per trial.", "",
+             "| condition | mean delay | trials | median | sub-movements / trial "
+             "| collisions / trial |", "|---|---|---|---|---|---|"]
+    fits = {}
+    for cond in conds:
+        rs = [r for r in rows if r["condition"] == cond]
+        for r in rs:
+            lines.append(f"| {cond} | {r['delay_s']:g} s | {r['trials']} | {r['median_s']:.2f} s | "
+                         f"{r['submovements_per_trial']:.2f} | {r['collisions_per_trial']:.3f} |")
+        fits[cond] = fit_line([r["delay_s"] for r in rs], [r["median_s"] for r in rs])
+    lines += ["", "Ferrell's move-and-wait form T(d) = T0 + N d, least squares over the delays:", "",
+              "| condition | T0 | N (waits per trial) | sub-movements / trial (range) "
+              "| T(0.225 s) / T0 - 1 |", "|---|---|---|---|---|"]
+    for cond in conds:
+        t0, n = fits[cond]
+        subs = [r["submovements_per_trial"] for r in rows
+                if r["condition"] == cond and not math.isnan(r["submovements_per_trial"])]
+        rng = f"{min(subs):.1f} .. {max(subs):.1f}" if subs else "-"
+        inc = pct(n * 0.225 / t0) if t0 and not math.isnan(t0) else "nan"
+        lines.append(f"| {cond} | {t0:.2f} s | {n:.1f} | {rng} | {inc} |")
+    lines += ["", "MacKenzie & Ware (1993) measured +64 % movement time at 225 ms lag in Fitts "
+              "tasks with a mouse (no teleoperation, no penalty); the last column is the same "
+              "ratio from the fit.", ""]
+    md = "\n".join(lines) + "\n"
+    with open(os.path.join(d, "delays.md"), "w") as f:
+        f.write(md)
+    print(md)
+    if plots:
+        plt = pyplot()
+        fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+        xs = [r[0] for r in runs]
+        for cond in conds:
+            rs = [r for r in rows if r["condition"] == cond]
+            line = axes[0].plot([r["delay_s"] for r in rs], [r["median_s"] for r in rs], "o",
+                                label=cond)[0]
+            t0, n = fits[cond]
+            if not math.isnan(n):
+                axes[0].plot([min(xs), max(xs)], [t0 + n * min(xs), t0 + n * max(xs)], "-",
+                             color=line.get_color(), lw=1, label=f"{cond}: {t0:.1f} s + {n:.1f} d")
+            axes[1].plot([r["delay_s"] for r in rs], [r["submovements_per_trial"] for r in rs],
+                         "o-", color=line.get_color(), label=cond)
+        axes[0].set_xlabel("mean round-trip delay d [s]")
+        axes[0].set_ylabel("median completion time [s]")
+        axes[0].legend()
+        axes[1].set_xlabel("mean round-trip delay d [s]")
+        axes[1].set_ylabel("sub-movements per measured trial")
+        fig.suptitle("Move-and-wait: completion time and sub-movements against delay")
+        save(fig, d, "delays.png")
+
+
 def sensitivity(d, plots):
     base_dir = os.path.join(d, "baseline")
     if not os.path.isdir(base_dir):
@@ -243,12 +362,13 @@ def save(fig, d, name):
 
 def main(argv):
     args = [a for a in argv[1:] if a != "--no-plots"]
-    if len(args) != 2 or args[0] not in ("seeds", "sensitivity"):
+    if len(args) != 2 or args[0] not in ("seeds", "sensitivity", "delays"):
         print(__doc__, file=sys.stderr)
         return 2
     if not os.path.isdir(args[1]):
         fail(args[1], "not a directory")
-    (seeds if args[0] == "seeds" else sensitivity)(args[1], "--no-plots" not in argv)
+    {"seeds": seeds, "sensitivity": sensitivity, "delays": delays}[args[0]](
+        args[1], "--no-plots" not in argv)
     return 0
 
 

@@ -53,6 +53,25 @@ for bad in 3-1 a 1,,2 -4; do
     --no-plots --quiet >/dev/null 2>&1; then fail "--seeds $bad accepted"; fi
 done
 
+# Delays: one run per mean delay; a longer delay makes the operator slower (move-and-wait), and
+# the table has the Ferrell fit. Bad lists are refused.
+"$skinaid" experiment --config "$scratch/small.yaml" --conditions none --delays 0,0.6 \
+  --out "$scratch/delays" >"$scratch/delays.out" 2>&1 || { cat "$scratch/delays.out"; fail "--delays"; }
+for d in 0 0.6; do [ -f "$scratch/delays/delay-$d/trials.csv" ] || fail "no delay-$d/trials.csv"; done
+grep -q '^| none | 0.6 s |' "$scratch/delays/delays.md" || { cat "$scratch/delays/delays.md"; fail "delays.md"; }
+grep -q "Ferrell" "$scratch/delays/delays.md" || fail "delays.md: no fit"
+[ -s "$scratch/delays/plots/delays.png" ] || fail "no delays.png"
+"$py" - "$scratch/delays/delays.csv" <<'PY' || fail "0.6 s delay is not slower than none"
+import csv, sys
+m = {float(r["delay_s"]): float(r["median_s"]) for r in csv.DictReader(open(sys.argv[1]))}
+print(f"median at 0 s: {m[0.0]:.2f} s, at 0.6 s: {m[0.6]:.2f} s")
+sys.exit(0 if m[0.6] > m[0.0] else 1)
+PY
+for bad in -1 0,0 a 11 0,,1; do
+  if "$skinaid" experiment --config "$scratch/small.yaml" --delays "$bad" --out "$scratch/x" \
+    --no-plots --quiet >/dev/null 2>&1; then fail "--delays $bad accepted"; fi
+done
+
 # --conditions: only the conditions named run; the reference must be among them, and unknown or
 # repeated names are refused.
 "$skinaid" experiment --config "$scratch/small.yaml" --conditions none --out "$scratch/none_only" \
