@@ -101,6 +101,28 @@ grep -q 'explore@0.5.*operator.explore must be >= 1' "$scratch/sens/sensitivity.
   || { cat "$scratch/sens/sensitivity.md"; fail "skipped run not reported"; }
 [ -s "$scratch/sens/plots/sensitivity.png" ] || fail "no sensitivity.png"
 
+# tools/results.sh --collect: the results page and the README's generated blocks from the
+# studies' outputs (here the small runs above), without touching the repository.
+mkdir -p "$scratch/results" "$scratch/docs"
+cp -r "$scratch/seeds" "$scratch/results/seeds"
+cp -r "$scratch/sens" "$scratch/results/sensitivity"
+cp -r "$scratch/delays" "$scratch/results/delays"
+cp -r "$scratch/single4" "$scratch/results/main"
+printf '# R\n<!-- BEGIN results:seeds -->\nold\n<!-- END results:seeds -->\n<!-- BEGIN results:main -->\n<!-- END results:main -->\ntail\n' \
+  >"$scratch/README.md"
+RESULTS_DIR="$scratch/results" DOCS_DIR="$scratch/docs" README_FILE="$scratch/README.md" \
+  "$root/tools/results.sh" --collect 2>"$scratch/results.err" || { cat "$scratch/results.err"; fail "results.sh"; }
+page=$scratch/docs/results.md
+grep -q '^### Across seeds' "$page" || fail "results.md: no seeds table"
+grep -q '^| learned | 3 |' "$page" || fail "results.md: seeds row"
+grep -q 'results/sensitivity/sensitivity.png' "$page" || fail "results.md: no tornado"
+[ -s "$scratch/docs/results/sensitivity/sensitivity.png" ] || fail "tornado not copied"
+grep -q "Not run yet (\`tools/results.sh table\`)" "$page" || fail "results.md: missing study not listed"
+grep -q '^| learned | 3 |' "$scratch/README.md" || { cat "$scratch/README.md"; fail "README seeds block"; }
+! grep -q '^old$' "$scratch/README.md" || fail "README block not replaced"
+grep -q '^| \*\*overall\*\*' "$scratch/README.md" || fail "README main block"
+[ "$(tail -n 1 "$scratch/README.md")" = tail ] || fail "README text after the blocks lost"
+
 # Bad input to the aggregator: exit 2 with the file named, no traceback.
 mkdir -p "$scratch/broken/seed-1"
 echo '{"reference": ' >"$scratch/broken/seed-1/summary.json"
