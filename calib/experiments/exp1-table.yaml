@@ -17,7 +17,7 @@ conditions: [none, learned, distance, pretrained, fused]
 reference: none
 tasks: [1, 2, 3, 4, 5]
 training_tasks: [1, 2, 3, 4, 5]
-familiarization: {sessions: 1, repetitions: 1}
+familiarization: {sessions: 4, repetitions: 3}
 training: {sessions: 2, repetitions: 3}
 measured: {sessions: 2, repetitions: 3}
 pretrain_trials: 30
@@ -31,4 +31,5 @@ distance: {threshold: 0.02, source: geometry}
 depth: {camera: ../cameras/kinect-v1.yaml, scene_camera: behind_user, rate: 0, decimate: 2,
         resolution: 0.02, leaf: 0.01, padding: 0.02, fov_deg: 30, noise: true,
         aid: ../aid/fused-exp1.yaml}
+operator: {model: decision, scene_camera: behind_user}
 logs: {operator: 1}
