@@ -51,8 +51,10 @@ struct Cell {
   std::size_t n = 0;
   double median = NAN, q1 = NAN, q3 = NAN;
   double collisions = NAN, assisted = NAN;
-  double mean = NAN;       // mean completion time [s]
-  double assist_on = NAN;  // mean share of the trial the command assist was active [%]
+  double mean = NAN;               // mean completion time [s]
+  double assist_on = NAN;          // mean share of the trial the command assist was active [%]
+  double trust = NAN, risk = NAN;  // decision model: means after the measured trials
+  double submovements = NAN;       // mean per measured trial
   int failures = 0;
   double relative = NAN;
   WilcoxonResult w_ops, w_trials;
@@ -63,7 +65,7 @@ Cell cell(const ExperimentResult& r, Condition cond, int task) {
   const Condition ref = r.config.reference;
   Cell c;
   std::vector<double> scores, ref_scores;
-  double coll = 0.0, assisted = 0.0, assist_on = 0.0;
+  double coll = 0.0, assisted = 0.0, assist_on = 0.0, trust = 0.0, risk = 0.0, subs = 0.0;
   std::map<int, std::vector<double>> by_op, by_op_ref;
   std::map<std::tuple<int, int, int>, double> pair_c, pair_ref;
   for (const TrialRecord& t : r.trials) {
@@ -73,6 +75,9 @@ Cell cell(const ExperimentResult& r, Condition cond, int task) {
       coll += t.collisions;
       assisted += t.assisted_pct;
       assist_on += t.assist_pct;
+      trust += t.trust;  // NaN with the fixed-speed model: the mean stays NaN
+      risk += t.risk;
+      subs += t.submovements;
       if (!t.completed) ++c.failures;
       by_op[t.operator_id].push_back(t.score_s);
       pair_c[{t.operator_id, t.task, t.repetition}] = t.score_s;
@@ -91,6 +96,9 @@ Cell cell(const ExperimentResult& r, Condition cond, int task) {
   c.collisions = coll / static_cast<double>(c.n);
   c.assisted = assisted / static_cast<double>(c.n);
   c.assist_on = assist_on / static_cast<double>(c.n);
+  c.trust = trust / static_cast<double>(c.n);
+  c.risk = risk / static_cast<double>(c.n);
+  c.submovements = subs / static_cast<double>(c.n);
   c.mean = std::accumulate(scores.begin(), scores.end(), 0.0) / static_cast<double>(c.n);
   c.relative = c.median / median(ref_scores) - 1.0;
   if (cond != ref) {
@@ -133,7 +141,11 @@ nlohmann::json cell_json(const Cell& c) {
                    {"relative_change", c.relative},
                    {"collisions_per_trial", c.collisions},
                    {"assisted_pct", c.assisted},
-                   {"failures", c.failures}};
+                   {"failures", c.failures},
+                   {"submovements_per_trial", c.submovements}};
+  // Decision model only (null would say nothing for the fixed-speed model).
+  if (std::isfinite(c.trust)) j["trust"] = c.trust;
+  if (std::isfinite(c.risk)) j["risk"] = c.risk;
   if (c.paired) {
     j["wilcoxon_operators"] = wilcoxon_json(c.w_ops);
     j["wilcoxon_trials"] = wilcoxon_json(c.w_trials);
@@ -301,12 +313,22 @@ std::string write_summary(const ExperimentResult& r, const std::string& json_pat
   for (int t : c.tasks) row(t);
   row(0);
   if (!hidden.empty()) m << "\n\\* never seen in training (the paper's tasks 6-10).\n";
-  m << "\n| condition | collisions per trial | time assisted [%] | timeouts |\n|---|---|---|---|\n";
+  const bool decision = r.config.operator_model.kind == OperatorKind::kDecision;
+  m << "\n| condition | collisions per trial | time assisted [%] | timeouts | sub-movements per "
+       "trial"
+    << (decision ? " | trust | risk |\n|---|---|---|---|---|---|---|\n"
+                 : " |\n|---|---|---|---|---|\n");
   for (Condition k : c.conditions) {
     const Cell& e = cells[k][0];
     m << "| " << to_string(k) << " | " << fmt(e.collisions, 2) << " | " << fmt(e.assisted, 1)
-      << " | " << e.failures << " |\n";
+      << " | " << e.failures << " | " << fmt(e.submovements, 1) << " |";
+    const auto shown = [](double v) { return std::isfinite(v) ? fmt(v, 2) : std::string("-"); };
+    if (decision) m << ' ' << shown(e.trust) << " | " << shown(e.risk) << " |";
+    m << '\n';
   }
+  if (decision)
+    m << "\nTrust and risk: the decision operator's trust in the aid and its risk estimate "
+         "(observed / self-predicted events) after each measured trial, averaged.\n";
   if (cells.count(Condition::kServo)) {
     const Cell& e = cells[Condition::kServo][0];
     m << "\nServo condition: mean completion time " << fmt(e.mean, 1)

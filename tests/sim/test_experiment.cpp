@@ -1,7 +1,7 @@
 #include "skinaid/sim/experiment.hpp"
 
-#include <cmath>
 #include <gtest/gtest.h>
+#include <cmath>
 
 #include <algorithm>
 #include <filesystem>
@@ -747,7 +747,16 @@ TEST(Experiment, DecisionModelIsDeterministicWhateverTheThreads) {
     EXPECT_TRUE(std::isfinite(t.risk) && t.risk > 0.0) << t.risk;
   }
   EXPECT_NE(trials_text(a, "decision_1").find(",trust,risk,"), std::string::npos);
+  // summary.md: sub-movements, trust and risk per condition; summary.json: the same.
+  const std::string json = write_summary(a, bin("decision_1.json"), bin("decision_1.md"));
+  EXPECT_NE(read(bin("decision_1.md")).find("| sub-movements per trial | trust | risk |"),
+            std::string::npos);
+  EXPECT_NE(json.find("\"trust\""), std::string::npos);
+  EXPECT_NE(json.find("\"submovements_per_trial\""), std::string::npos);
   // The fixed-speed model has neither.
   const ExperimentResult f = small_run("decision_fixed", "operator: {model: fixed-speed}\n", 1);
   for (const TrialRecord& t : f.trials) EXPECT_TRUE(std::isnan(t.trust) && std::isnan(t.risk));
+  EXPECT_EQ(
+      write_summary(f, bin("decision_fixed.json"), bin("decision_fixed.md")).find("\"trust\""),
+      std::string::npos);
 }
