@@ -87,6 +87,22 @@ def pct(x):
     return "nan" if math.isnan(x) else f"{100.0 * x:+.1f} %"
 
 
+def write_csv(d, name, rows):
+    """DIR/name: the rows (dicts of the same keys) as CSV."""
+    with open(os.path.join(d, name), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rows)
+
+
+def write_md(d, name, lines):
+    """DIR/name: the lines as a Markdown file, also printed."""
+    md = "\n".join(lines) + "\n"
+    with open(os.path.join(d, name), "w") as f:
+        f.write(md)
+    print(md)
+
+
 def seeds(d, plots):
     dirs = sorted(glob.glob(os.path.join(d, "seed-*")),
                   key=lambda p: int(p.rsplit("-", 1)[1]) if p.rsplit("-", 1)[1].isdigit() else 0)
@@ -100,10 +116,7 @@ def seeds(d, plots):
         for cond, (t, c, coll, rc) in ch.items():
             rows.append({"seed": seed, "condition": cond, "time_change": t, "collision_change": c,
                          "collisions_per_trial": coll, "reference_collisions_per_trial": rc})
-    with open(os.path.join(d, "seeds.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(d, "seeds.csv", rows)
     conds = list(dict.fromkeys(r["condition"] for r in rows))
     lines = [f"# Across seeds ({len(dirs)} seeds, reference `{ref}`)", "",
              "Change against the reference per seed; median and 10-90 % range across seeds.", "",
@@ -117,10 +130,7 @@ def seeds(d, plots):
         lines.append(f"| {cond} | {len(t)} | {pct(quantile(t, 0.5))} | {pct(quantile(t, 0.1))} .. "
                      f"{pct(quantile(t, 0.9))} | {faster}/{len(t)} | {pct(quantile(c, 0.5))} | "
                      f"{pct(quantile(c, 0.1))} .. {pct(quantile(c, 0.9))} |")
-    md = "\n".join(lines) + "\n"
-    with open(os.path.join(d, "seeds.md"), "w") as f:
-        f.write(md)
-    print(md)
+    write_md(d, "seeds.md", lines)
     if plots:
         plt = pyplot()
         fig, axes = plt.subplots(1, 2, figsize=(10, 0.6 * len(conds) + 2.2), sharey=True)
@@ -195,10 +205,7 @@ def delays(d, plots):
             rows.append({"delay_s": delay, "condition": cond, "trials": n,
                          "median_s": medians.get(cond, float("nan")),
                          "submovements_per_trial": subs, "collisions_per_trial": coll})
-    with open(os.path.join(d, "delays.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(d, "delays.csv", rows)
     lines = [f"# Completion time against delay ({len(runs)} mean delays)", "",
              "Measured trials; median completion time (time + penalty), sub-movements and "
              "collisions per trial.", "",
@@ -224,10 +231,7 @@ def delays(d, plots):
     lines += ["", "MacKenzie & Ware (1993) measured +64 % movement time at 225 ms lag in Fitts "
               "tasks with a mouse (no teleoperation, no penalty); the last column is the same "
               "ratio from the fit.", ""]
-    md = "\n".join(lines) + "\n"
-    with open(os.path.join(d, "delays.md"), "w") as f:
-        f.write(md)
-    print(md)
+    write_md(d, "delays.md", lines)
     if plots:
         plt = pyplot()
         fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
@@ -281,10 +285,7 @@ def sensitivity(d, plots):
         for cond, (t, c, _, _) in ch.items():
             rows.append({"parameter": param, "factor": factor, "condition": cond,
                          "time_change": t, "collision_change": c})
-    with open(os.path.join(d, "sensitivity.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(d, "sensitivity.csv", rows)
     params = list(dict.fromkeys(p for p, _, _ in runs))
     lines = [f"# Sensitivity (one parameter at a time, reference `{ref}`)", ""]
     for cond, (bt, bc, _, _) in base.items():
@@ -306,10 +307,7 @@ def sensitivity(d, plots):
                   "has no bar for them.", ""]
         lines += [f"- `{name}`: {reason}" for name, reason in skipped]
         lines.append("")
-    md = "\n".join(lines) + "\n"
-    with open(os.path.join(d, "sensitivity.md"), "w") as f:
-        f.write(md)
-    print(md)
+    write_md(d, "sensitivity.md", lines)
     if plots:
         plt = pyplot()
         conds = list(base.keys())

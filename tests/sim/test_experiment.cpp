@@ -556,13 +556,18 @@ TEST(Experiment, ShardsMergeIntoTheTrialsOfOneRun) {
   }
 }
 
+// Two operators, task 1, one measured trial per condition, nothing else.
+ExperimentConfig one_trial_config(const std::string& name, const std::string& conditions) {
+  return load_experiment_config(write_config(
+      name,
+      "operators: 2\nconditions: " + conditions +
+          "\ntasks: [1]\n"
+          "familiarization: {sessions: 0, repetitions: 0}\n"
+          "training: {sessions: 0, repetitions: 0}\nmeasured: {sessions: 1, repetitions: 1}\n"));
+}
+
 TEST(Experiment, ShardsOfARunWithFewerConditionsMergeWithThoseConditions) {
-  const std::string path = write_config(
-      "shards_cond",
-      "operators: 2\nconditions: [none, learned]\ntasks: [1]\n"
-      "familiarization: {sessions: 0, repetitions: 0}\n"
-      "training: {sessions: 0, repetitions: 0}\nmeasured: {sessions: 1, repetitions: 1}\n");
-  ExperimentConfig c = load_experiment_config(path);
+  ExperimentConfig c = one_trial_config("shards_cond", "[none, learned]");
   c.conditions = {Condition::kNone};  // as `--conditions none` sets it
   run_shard(c, 1, 2, bin("shards_cond-1"));
   run_shard(c, 2, 2, bin("shards_cond-2"));
@@ -583,12 +588,8 @@ TEST(Experiment, ShardsOfARunWithFewerConditionsMergeWithThoseConditions) {
 }
 
 TEST(Experiment, MergeRefusesIncompleteForeignAndDamagedShards) {
-  const std::string path = write_config(
-      "shards_bad",
-      "operators: 2\nconditions: [none]\ntasks: [1]\n"
-      "familiarization: {sessions: 0, repetitions: 0}\n"
-      "training: {sessions: 0, repetitions: 0}\nmeasured: {sessions: 1, repetitions: 1}\n");
-  ExperimentConfig c = load_experiment_config(path);
+  ExperimentConfig c = one_trial_config("shards_bad", "[none]");
+  const std::string path = c.file;
   run_shard(c, 1, 2, bin("shards_bad-1"));
   run_shard(c, 2, 2, bin("shards_bad-2"));
   const auto expect_refused = [](const std::vector<std::string>& dirs, const std::string& what,
