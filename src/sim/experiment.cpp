@@ -605,7 +605,7 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
                                        Condition::kPretrained) != c.conditions.end();
   aid::WeightSet pretrained = aid::empty_weight_set(layout, "pretrained");
   std::deque<Unit> ready;
-  std::vector<Unit> after_pretrain;  // pretrained units whose familiarization has run
+  std::vector<Unit> after_pretrain;  // units that need the pretrained weights, waiting for them
   bool pretrain_done = !(need_pretrain && c.pretrain_trials > 0);
   std::size_t remaining = 0;
   if (!pretrain_done) {
@@ -627,7 +627,12 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
   for (int i = 0; i < c.operators; ++i) {
     if (plans[static_cast<std::size_t>(i)].empty()) continue;  // not this shard's
     remaining += split ? bounds[static_cast<std::size_t>(i)].size() - 1 : 1;
-    ready.push_back(unit_of(i, 0));
+    const Unit u = unit_of(i, 0);  // a whole operator (fixed-speed) can hold pretrained trials
+    if (u.pretrained && !pretrain_done) {
+      after_pretrain.push_back(u);
+    } else {
+      ready.push_back(u);
+    }
   }
   std::vector<OperatorModel::Memory> memories(static_cast<std::size_t>(c.operators));
 
@@ -739,7 +744,8 @@ ExperimentResult run_experiment(const ExperimentConfig& c, const RunOptions& opt
         failed = true;
       } else if (u.op < 0) {
         pretrain_done = true;
-        for (const Unit& w : after_pretrain) ready.push_front(w);
+        for (auto w = after_pretrain.rbegin(); w != after_pretrain.rend(); ++w)
+          ready.push_front(*w);  // in the order they were deferred
         after_pretrain.clear();
       } else if (split && u.segment == 0) {
         // This operator's conditions next (in reverse, so they run in order).

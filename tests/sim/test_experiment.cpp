@@ -735,6 +735,18 @@ TEST(Experiment, SplittingOperatorsByConditionKeepsTheTrials) {
   EXPECT_EQ(trials_text(run_experiment(c, split2), "split_2"), w);
   EXPECT_NE(w.find(",pretrained,"), std::string::npos);
   EXPECT_NE(w.find(",familiarize,"), std::string::npos);
+  // The fixed-speed model runs whole operators, some of whose conditions are pretrained: the
+  // same trials with two workers as with one. (Whether a whole operator waits for the
+  // pretraining does not show here when the pretraining learns nothing; that it waits is the
+  // runner's rule, and a race on the weights is what the TSan tree would report.)
+  ExperimentConfig f = c;
+  f.operator_model.kind = OperatorKind::kFixedSpeed;
+  f.pretrain_trials = 8;
+  RunOptions f1, f2;
+  f1.jobs = 1;
+  f2.jobs = 2;
+  EXPECT_EQ(trials_text(run_experiment(f, f2), "split_fixed_2"),
+            trials_text(run_experiment(f, f1), "split_fixed_1"));
 }
 
 TEST(Experiment, DecisionModelIsDeterministicWhateverTheThreads) {
