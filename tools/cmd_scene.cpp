@@ -9,6 +9,10 @@
 #include <string>
 
 #include "commands.hpp"
+#include "skinaid/model/inverse.hpp"
+#include "skinaid/model/kinematics.hpp"
+#include "skinaid/model/robot_config.hpp"
+#include "skinaid/model/urdf_loader.hpp"
 #include "skinaid/sim/cloud_io.hpp"
 #include "skinaid/sim/geometry.hpp"
 #include "skinaid/sim/scene.hpp"
@@ -108,6 +112,68 @@ void print_info(const std::string& path, const sim::Scene& s) {
               s.clouds.size());
 }
 
+// Whether the arm can bring its tip to each target's pre-grasp position with its x axis along
+// the target's approach axis (what the task's completion needs, to within 5 mm and 0.05 rad):
+// damped least squares from the rest posture within the joint limits, as the arm's own
+// inverse-kinematics stage does. An unreachable target is a scene error; this does not look
+// for collisions on the way. Prints one line per
+// target; returns how many are out of reach.
+int print_reach(const sim::Scene& s, const std::string& robot_file, const Eigen::VectorXd& rest) {
+  const model::RobotConfig robot = model::robot_config_from(robot_file);
+  const model::Model m = model::load_urdf_file(robot.urdf, robot.chain);
+  if (rest.size() != m.nq())
+    throw std::runtime_error("--rest-q has " + std::to_string(rest.size()) + " values, " +
+                             robot_file + "'s arm has " + std::to_string(m.nq()) + " joints");
+  model::InverseParams ip;
+  model::InverseSolver solver(m, ip);
+  model::Data d(m);
+  Eigen::VectorXd q(m.nq()), qdot(m.nq());
+  constexpr double kDt = 0.02, kGain = 2.0;            // [s], [1/s]
+  constexpr double kReached = 0.005, kAligned = 0.05;  // [m], [rad]
+  int out_of_reach = 0;
+  std::printf(
+      "scene '%s', robot %s: tip to each target's pre-grasp position and approach axis, from "
+      "the rest posture, within the joint limits\n",
+      s.name.c_str(), robot_file.c_str());
+  for (int task : s.targets()) {
+    const sim::SceneObject& t = *s.target(task);
+    const Eigen::Isometry3d bMgoal = s.wMb.inverse() * t.wMpregrasp;
+    const Eigen::Vector3d goal_b = bMgoal.translation(), axis_b = bMgoal.linear().col(0);
+    q = rest;
+    double err = 0.0, angle = 0.0;
+    for (int k = 0; k < 3000; ++k) {
+      (void)model::forward_kinematics(m, d, q);
+      const Eigen::Vector3d e = goal_b - d.bMl.back().translation();
+      const Eigen::Vector3d tip_x = d.bMl.back().linear().col(0);
+      const Eigen::Vector3d w = tip_x.cross(axis_b);  // turns tip x onto the approach axis
+      err = e.norm();
+      angle = std::atan2(w.norm(), tip_x.dot(axis_b));
+      if (err < kReached && angle < kAligned) break;
+      model::Vector6 v;
+      v.head<3>() = kGain * e;
+      v.tail<3>() = kGain * (w.norm() > 1e-12 ? (angle * w / w.norm()).eval()
+                                              : Eigen::Vector3d::Zero().eval());
+      const Status st = solver.solve(m, d, v, model::TaskFrame::kBase, model::kAllRows, qdot);
+      if (st != Status::kOk && st != Status::kJointLimit) break;
+      q += qdot * kDt;
+    }
+    std::string limits;
+    for (int j = 0; j < m.nq(); ++j) {
+      const double lo = m.q_lower()[j], hi = m.q_upper()[j];
+      if (q[j] <= lo + 1e-3 || q[j] >= hi - 1e-3)
+        limits += (limits.empty() ? "" : ", ") +
+                  m.joints()[static_cast<std::size_t>(m.joint_of_dof(j))].name + " at " +
+                  (q[j] <= lo + 1e-3 ? "its lower" : "its upper") + " limit";
+    }
+    const bool ok = err < kReached && angle < kAligned;
+    out_of_reach += ok ? 0 : 1;
+    std::printf("  task %d (%s): %s, %.1f mm from the pre-grasp position, axis %.3f rad off%s%s\n",
+                task, t.id.c_str(), ok ? "reachable" : "OUT OF REACH", 1e3 * err, angle,
+                limits.empty() ? "" : "; ", limits.c_str());
+  }
+  return out_of_reach;
+}
+
 std::string lower_extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
@@ -128,6 +194,24 @@ void add_scene_commands(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   info->callback([file] { print_info(*file, sim::load_scene(*file)); });
+
+  auto rfile = std::make_shared<std::string>(), rrobot = std::make_shared<std::string>();
+  auto rest = std::make_shared<std::vector<double>>(std::vector<double>{0, -0.84, 2.5, -0.09, 0});
+  CLI::App* reach = scene->add_subcommand(
+      "reach",
+      "whether the arm can reach each target's pre-grasp position from the rest posture within "
+      "its joint limits (exit 1 when a target is out of reach)");
+  reach->add_option("--scene", *rfile, "scene YAML file")->required()->check(CLI::ExistingFile);
+  reach->add_option("--robot", *rrobot, "robot configuration (calib/robots/<name>.yaml)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  reach->add_option("--rest-q", *rest, "rest posture [rad], one value per joint")
+      ->capture_default_str();
+  reach->callback([=] {
+    const Eigen::VectorXd q0 =
+        Eigen::Map<const Eigen::VectorXd>(rest->data(), static_cast<Eigen::Index>(rest->size()));
+    if (print_reach(sim::load_scene(*rfile), *rrobot, q0) > 0) throw CLI::RuntimeError(1);
+  });
 
   auto efile = std::make_shared<std::string>();
   auto format = std::make_shared<std::string>();

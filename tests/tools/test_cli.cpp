@@ -5,6 +5,9 @@
 
 #include <array>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "skinaid/aid/replay.hpp"
@@ -17,6 +20,7 @@
 #include "skinaid/skin/layout_io.hpp"
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace {
 
@@ -241,4 +245,38 @@ TEST(Cli, HwProbeFindsEmulatedSi1143sAndExplainsFailures) {
   r = run("hw probe");
   EXPECT_NE(r.code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("--i2c"));
+}
+
+TEST(Cli, SceneReachFindsEveryShippedTargetAndRefusesOneOutOfReach) {
+  const std::string scenes = kCalib + "/../scenes/";
+  for (const char* name : {"fridge", "table"}) {
+    const CliRun r = run("scene reach --scene " + scenes + name + "/scene.yaml --robot " + kCalib +
+                         "/robots/asibot5.yaml");
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_THAT(r.out, HasSubstr("task 1 "));
+    EXPECT_THAT(r.out, Not(HasSubstr("OUT OF REACH")));
+  }
+  // The fridge with can 1's pre-grasp pose 2 m further into the fridge: out of reach, exit 1.
+  std::ifstream in(scenes + "fridge/scene.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  const std::string from = "pregrasp: {frame: fridge, xyz: [0.15, 0.00, 0.74]";
+  const std::size_t at = yaml.find(from);
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, from.size(), "pregrasp: {frame: fridge, xyz: [2.15, 0.00, 0.74]");
+  // The copy lives in the temporary folder: its one relative path (a cloud) made absolute.
+  const std::string cloud = "file: cabbage.pcd";
+  const std::size_t c = yaml.find(cloud);
+  ASSERT_NE(c, std::string::npos);
+  yaml.replace(c, cloud.size(), "file: " + scenes + "fridge/cabbage.pcd");
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "skinaid_reach_test_scene.yaml").string();
+  { std::ofstream(path) << yaml; }
+  const CliRun far =
+      run("scene reach --scene " + path + " --robot " + kCalib + "/robots/asibot5.yaml");
+  std::remove(path.c_str());
+  EXPECT_EQ(far.code, 1) << far.out;
+  EXPECT_THAT(far.out, HasSubstr("task 1 (can_1): OUT OF REACH"));
+  EXPECT_THAT(far.out, HasSubstr("task 2 (can_2): reachable"));
 }
