@@ -37,7 +37,8 @@ vpHomogeneousMatrix random_pose(std::mt19937& rng) {
 }
 
 bool same_bits(const double* a, const double* b, std::size_t n) {
-  return std::memcmp(a, b, n * sizeof(double)) == 0;
+  // memcmp's pointers must not be null even for n = 0 (an empty vector's data() may be).
+  return n == 0 || std::memcmp(a, b, n * sizeof(double)) == 0;
 }
 
 }  // namespace
