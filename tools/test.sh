@@ -75,7 +75,11 @@ if [ "$mode" = asan ]; then
   export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:detect_stack_use_after_return=0:suppressions=$supp/asan.supp"
   export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$supp/ubsan.supp"
-  sanitizer_build "$dir" "-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
+  # -DEIGEN_MALLOC_ALREADY_ALIGNED=1: Eigen switches its aligned allocator to a hand-made one
+  # (an offset stored before each block) when it sees __SANITIZE_ADDRESS__, while Debian's
+  # uninstrumented PCL uses plain malloc; a cloud PCL allocated and skinaid freed (or the other
+  # way round) was then reported as a heap-buffer-overflow. This keeps both on malloc.
+  sanitizer_build "$dir" "-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
   # Not under ASan (docs/sanitizers.md): hardware (needs devices), fuzz (its own clang
   # ASan+UBSan build already), bench (timings), install (the consumer links the installed
   # ASan libraries without the ASan runtime). The malloc-counting tests run: SKINAID_SANITIZED
