@@ -252,6 +252,22 @@ void run_quietly(const RunArgs& a, const sim::ExperimentConfig& c, const std::st
   std::cout.rdbuf(old);
 }
 
+// One run of a sweep over seeds or delays: its configuration, output directory and progress label.
+struct SweepRun {
+  sim::ExperimentConfig config;
+  std::string dir, label;
+};
+
+// The runs one after the other, each quietly into its directory, with a progress line each.
+void run_sweep(const RunArgs& a, const char* mode, const std::vector<SweepRun>& runs) {
+  MonotonicClock clock;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    std::fprintf(stderr, "%s: run %zu/%zu (%s), %.0f s elapsed\n", mode, i + 1, runs.size(),
+                 runs[i].label.c_str(), clock.now());
+    run_quietly(a, runs[i].config, runs[i].dir, sim::Shard{});
+  }
+}
+
 // "1-10", "1,4,7", "3" or a mix ("1-3,8"): the seeds, in order, without repeats.
 std::vector<std::uint64_t> parse_seeds(const std::string& text) {
   std::vector<std::uint64_t> out;
@@ -434,18 +450,20 @@ void add_experiment_command(CLI::App& app) {
         throw CLI::ValidationError("--delays", "--delays and --shard do not combine");
       const std::vector<double> delays = parse_delays(a->delays);
       const double mean = c.delay.mean, sd = c.delay.sd;
-      MonotonicClock clock;
-      for (std::size_t i = 0; i < delays.size(); ++i) {
-        sim::ExperimentConfig cd = c;
-        cd.delay.mean = delays[i];
+      std::vector<SweepRun> runs;
+      for (double d : delays) {
+        SweepRun r{c, "", ""};
+        r.config.delay.mean = d;
         // The file's relative spread kept (its sd alone when its mean is 0).
-        cd.delay.sd = mean > 0.0 ? sd * delays[i] / mean : sd;
-        char name[64];
-        std::snprintf(name, sizeof name, "/delay-%g", delays[i]);
-        std::fprintf(stderr, "delays: run %zu/%zu (mean delay %g s), %.0f s elapsed\n", i + 1,
-                     delays.size(), delays[i], clock.now());
-        run_quietly(*a, cd, out + name, shard);
+        r.config.delay.sd = mean > 0.0 ? sd * d / mean : sd;
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "/delay-%g", d);
+        r.dir = out + buf;
+        std::snprintf(buf, sizeof buf, "mean delay %g s", d);
+        r.label = buf;
+        runs.push_back(std::move(r));
       }
+      run_sweep(*a, "delays", runs);
       aggregate("delays", out, !a->no_plots);
       return;
     }
@@ -457,14 +475,13 @@ void add_experiment_command(CLI::App& app) {
       throw CLI::ValidationError("--seeds",
                                  "--seeds and --shard do not combine: shard each "
                                  "seed's run (--seed S --shard K/N) instead");
-    const std::vector<std::uint64_t> seeds = parse_seeds(a->seeds);
-    MonotonicClock clock;
-    for (std::size_t i = 0; i < seeds.size(); ++i) {
-      c.seed = seeds[i];
-      std::fprintf(stderr, "seeds: run %zu/%zu (seed %llu), %.0f s elapsed\n", i + 1, seeds.size(),
-                   static_cast<unsigned long long>(seeds[i]), clock.now());
-      run_quietly(*a, c, out + "/seed-" + std::to_string(seeds[i]), shard);
+    std::vector<SweepRun> runs;
+    for (std::uint64_t seed : parse_seeds(a->seeds)) {
+      SweepRun r{c, out + "/seed-" + std::to_string(seed), "seed " + std::to_string(seed)};
+      r.config.seed = seed;
+      runs.push_back(std::move(r));
     }
+    run_sweep(*a, "seeds", runs);
     aggregate("seeds", out, !a->no_plots);
   });
 }
